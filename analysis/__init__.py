@@ -1,0 +1,1 @@
+"""analysis: post-processing of the files `sph` writes (diagnostics, campaign, figures)."""

@@ -1,0 +1,99 @@
+"""The ``sph`` command line: ``sph run``, ``sph bench``, ``sph info``."""
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+
+EXIT_FAILED_RUN = 1
+EXIT_BAD_CONFIG = 2
+
+
+def _cmd_run(args) -> int:
+    from .config import ConfigError, load
+    try:
+        cfg = load(args.run_file)
+    except ConfigError as exc:
+        print(f"sph run: {exc}", file=sys.stderr)
+        return EXIT_BAD_CONFIG
+    from .simulation import run_simulation
+    rec = run_simulation(cfg, args.output, progress=args.progress, resume=args.resume,
+                         threads=args.threads)
+    if rec["status"] != "completed":
+        print(f"sph run: FAILED: {rec['failure']['message']}", file=sys.stderr)
+        return EXIT_FAILED_RUN
+    print(f"sph run: completed t = {rec['time']:.6g} s in {rec['steps']} steps, "
+          f"{rec['wall_seconds']:.1f} s ({rec['particle_steps_per_second'] / 1e6:.2f} M "
+          f"particle-steps/s); outputs in {args.output}")
+    return 0
+
+
+def _cmd_bench(args) -> int:
+    import numba
+
+    from .bench import SCENES, run_bench
+    if args.threads:
+        numba.set_num_threads(args.threads)
+    scenes = args.scene or list(SCENES)
+    for s in scenes:
+        if s not in SCENES:
+            print(f"sph bench: unknown scene {s!r}; allowed: {', '.join(SCENES)}",
+                  file=sys.stderr)
+            return EXIT_BAD_CONFIG
+    run_bench(scenes, steps=args.steps, as_json=args.json)
+    return 0
+
+
+def _cmd_info(args) -> int:
+    import numba
+    import numpy
+
+    from .io import code_version
+    info = {"sph": code_version(), "numba": numba.__version__, "numpy": numpy.__version__,
+            "python": sys.version.split()[0], "threads": numba.get_num_threads(),
+            "NUMBA_NUM_THREADS": numba.config.NUMBA_NUM_THREADS}
+    print(json.dumps(info, indent=2))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="sph", description="2D SPH solver for regularised Herschel-Bulkley flows.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    r = sub.add_parser("run", help="run one simulation from a YAML run file",
+                       description="Run one simulation. Writes OUTDIR/frames.nc, state.nc "
+                       "and run.json atomically. Exit codes: 0 completed, 1 the run went "
+                       "unstable (recorded as failed in run.json), 2 invalid run file.")
+    r.add_argument("run_file", help="YAML run file (see config/scenes/ for examples)")
+    r.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
+    r.add_argument("--resume", action="store_true",
+                   help="continue from OUTDIR/checkpoint.nc of a killed run")
+    r.add_argument("--threads", type=int, default=None, help="numba threads (default: all)")
+    r.add_argument("--progress", choices=["auto", "bar", "log", "none"], default="auto",
+                   help="progress display: bar on a terminal, log lines otherwise (auto)")
+    r.set_defaults(func=_cmd_run)
+
+    b = sub.add_parser("bench", help="time the stepping loop on fixed scenes",
+                       description="Time the stepping loop (compile excluded) on fixed "
+                       "25 k-particle scenes; see `sph.bench`.")
+    b.add_argument("--json", action="store_true", help="one JSON line per scene")
+    b.add_argument("--scene", action="append", help="scene to run (repeatable; default all)")
+    b.add_argument("--steps", type=int, default=200, help="timed steps per scene")
+    b.add_argument("--threads", type=int, default=None, help="numba threads (default: all)")
+    b.set_defaults(func=_cmd_bench)
+
+    i = sub.add_parser("info", help="versions and threading")
+    i.set_defaults(func=_cmd_info)
+    return p
+
+
+def main(argv=None) -> int:
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    args = build_parser().parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,229 @@
+"""The pair-loop kernels: two gather passes over the neighbour list per force evaluation.
+
+Pass A, `gradient_pass`
+    fluid rows: SPH velocity gradient ``G_i = sum_j V_j (v_j - v_i) (x) grad W_ij`` with
+    the wall mirror of `sph.walls`, then ``gdot = G + G^T``, ``mu_eff`` of the particle's
+    own phase (`sph.rheology`) and ``tau_i = mu_eff gdot``; the shifting sums
+    (`sph.shifting`); the wall vector ``c_i``; the distance to the nearest wall surface.
+    wall rows: the extrapolated wall pressure (`sph.walls`).
+Pass B, `force_pass`
+    fluid rows only: acceleration and density rate,
+
+    * pressure ``-sum_j V_j (p_i + p_j)/rho_i grad W_ij``;
+    * stress divergence ``sum_j V_j (tau_i + tau_j)/rho_i . grad W_ij + tau_i . c_i/rho_i``
+      (the reference's constitutive-equation path; each particle uses its own phase, so
+      two phases couple through the arithmetic sum ``tau_i + tau_j``), only when the
+      viscous stress is treated explicitly;
+    * optional Monaghan artificial viscosity ``alpha`` (0 in the study);
+    * gravity ``(g sin(theta), -g cos(theta))``;
+    * continuity ``rho_i sum_j V_j (v_i - v_j) . grad W_ij`` (walls at their own velocity)
+      with Fourtakas density diffusion between same-phase fluid pairs,
+      ``-2 delta h c0 sum_j (rho_j - rho_i - rho^H_ji) (r_ij . grad W_ij)/(r_ij^2 + eta^2) V_j``.
+      The hydrostatic part ``rho^H_ji = rho_i g . (r_j - r_i) / c_i^2`` (``c_i^2 =
+      dp/drho`` of the Tait law at ``rho_i``) uses the *full* gravity vector, so it is
+      right in the tilted frame; the reference used ``g_z`` alone.
+
+Every loop is a gather (row ``i`` writes only slot ``i``), so results do not depend on
+the number of threads.
+"""
+import math
+
+from numba import prange
+
+from ._jit import kernel
+from .kernels import wendland_f, wendland_w
+from .neighbours import min_image
+from .particles import KIND_FLUID, KIND_WALL
+from .rheology import hb_viscosity, shear_rate_norm
+from .walls import mirror_beta, surface_distance
+
+
+@kernel(parallel=True)
+def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
+                  nbr, nn, h, dp, periodic, lx, gx, gz, beta_max,
+                  ph_tau_y, ph_k, ph_n, ph_mu_reg,
+                  txx, txz, tzz, gdot, mu, cx, cz, gcx, gcz, divr, wall_s,
+                  qxx, qxz, qzx, qzz, fluid_rows):
+    """Pass A (see module docstring). Writes the arrays after ``ph_mu_reg``;
+    ``q = mu G^T`` is the transpose part of the stress (``tau = mu G + q``). With
+    ``fluid_rows`` false only the wall rows are computed (inviscid runs without
+    shifting need nothing else from this pass)."""
+    r2max = 4.0 * h * h
+    vb = dp * dp
+    for i in prange(n_active):
+        xi = x[i]
+        zi = z[i]
+        if kind[i] == KIND_WALL:
+            # Adami extrapolation of pressure from the fluid neighbours
+            sw = 0.0
+            sp = 0.0
+            for k in range(nn[i]):
+                j = nbr[i, k]
+                dx = min_image(xi - x[j], periodic, lx)
+                dz = zi - z[j]
+                r2 = dx * dx + dz * dz
+                if r2 >= r2max:
+                    continue
+                wij = wendland_w(math.sqrt(r2), h)
+                sw += wij
+                sp += (p[j] + rho[j] * (gx * dx + gz * dz)) * wij
+            p[i] = sp / sw if sw > 0.0 else 0.0
+            continue
+        if kind[i] != KIND_FLUID or not fluid_rows:
+            continue
+        ui = u[i]
+        wi = w[i]
+        g00 = 0.0
+        g01 = 0.0
+        g10 = 0.0
+        g11 = 0.0
+        ccx = 0.0
+        ccz = 0.0
+        gcxi = 0.0
+        gczi = 0.0
+        dv = 0.0
+        wall_r2 = 1e300
+        wall_d = 1e300
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            dx = min_image(xi - x[j], periodic, lx)
+            dz = zi - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2max:
+                continue
+            f = wendland_f(math.sqrt(r2), h)
+            gwx = f * dx
+            gwz = f * dz
+            if kind[j] == KIND_FLUID:
+                vj = mass[j] / rho[j]
+                du = u[j] - ui
+                dw = w[j] - wi
+            else:
+                vj = vb
+                beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
+                onepb = beta
+                du = onepb * (u[j] - ui)
+                dw = onepb * (w[j] - wi)
+                ccx += onepb * vb * gwx
+                ccz += onepb * vb * gwz
+                if r2 < wall_r2:
+                    wall_r2 = r2
+                    wall_d = surface_distance(dx, dz, wnx[j], wnz[j], wd[j])
+            g00 += vj * du * gwx
+            g01 += vj * du * gwz
+            g10 += vj * dw * gwx
+            g11 += vj * dw * gwz
+            gcxi += vj * gwx
+            gczi += vj * gwz
+            dv -= vj * f * r2
+        sxx = 2.0 * g00
+        szz = 2.0 * g11
+        sxz = g01 + g10
+        gd = shear_rate_norm(sxx, sxz, szz)
+        ph = phase[i]
+        m = hb_viscosity(gd, ph_tau_y[ph], ph_k[ph], ph_n[ph], ph_mu_reg[ph])
+        gdot[i] = gd
+        mu[i] = m
+        txx[i] = m * sxx
+        txz[i] = m * sxz
+        tzz[i] = m * szz
+        qxx[i] = m * g00
+        qxz[i] = m * g10
+        qzx[i] = m * g01
+        qzz[i] = m * g11
+        cx[i] = ccx
+        cz[i] = ccz
+        gcx[i] = gcxi
+        gcz[i] = gczi
+        divr[i] = dv
+        wall_s[i] = wall_d
+
+
+@kernel(parallel=True)
+def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nbr, nn,
+               h, dp, periodic, lx, gx, gz, c0, gamma, delta, alpha, visc_explicit,
+               morris, beta_max, ph_rho0, mu, sxx, sxz, szx, szz, cx, cz, ax, az, drho):
+    """Pass B (see module docstring). Writes ``ax, az, drho`` of fluid rows.
+
+    ``s`` is the per-particle tensor whose divergence is taken in stress form: the
+    whole stress ``tau`` (operator ``stress``), or only its transpose part
+    ``mu G^T`` when ``morris`` adds the ``div(mu grad v)`` part as the compact Morris
+    operator ``sum_j V_j (mu_i + mu_j)/rho_i (r_ij . grad W_ij)/(r_ij^2 + eta^2) v_ij``
+    (operator ``hybrid``; wall neighbours at the mirror velocity, ``mu_b = mu_i``).
+    """
+    r2max = 4.0 * h * h
+    eta2 = 0.01 * h * h
+    vb = dp * dp
+    ddt = 2.0 * delta * h * c0
+    for i in prange(n_active):
+        if kind[i] != KIND_FLUID:
+            continue
+        xi = x[i]
+        zi = z[i]
+        ui = u[i]
+        wi = w[i]
+        ri = rho[i]
+        pi = p[i]
+        mi = mu[i]
+        phi = phase[i]
+        rho0 = ph_rho0[phi]
+        # c_i^2 = dp/drho of the Tait law at rho_i
+        ci2 = c0 * c0 * (ri / rho0) ** (gamma - 1.0)
+        s00 = sxx[i]
+        s01 = sxz[i]
+        s10 = szx[i]
+        s11 = szz[i]
+        axi = 0.0
+        azi = 0.0
+        dri = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            dx = min_image(xi - x[j], periodic, lx)
+            dz = zi - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2max:
+                continue
+            f = wendland_f(math.sqrt(r2), h)
+            gwx = f * dx
+            gwz = f * dz
+            uij = ui - u[j]
+            wij = wi - w[j]
+            if kind[j] == KIND_FLUID:
+                rj = rho[j]
+                vj = mass[j] / rj
+                if visc_explicit:
+                    axi += vj * ((s00 + sxx[j]) * gwx + (s01 + sxz[j]) * gwz)
+                    azi += vj * ((s10 + szx[j]) * gwx + (s11 + szz[j]) * gwz)
+                    if morris:
+                        mf = vj * (mi + mu[j]) * f * r2 / (r2 + eta2)
+                        axi += mf * uij
+                        azi += mf * wij
+                if delta > 0.0 and phase[j] == phi:
+                    rho_h = -ri * (gx * dx + gz * dz) / ci2
+                    dri -= ddt * (rj - ri - rho_h) * f * r2 / (r2 + eta2) * vj
+            else:
+                rj = ri
+                vj = vb
+                if visc_explicit and morris:
+                    beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
+                    mf = vb * 2.0 * mi * beta * f * r2 / (r2 + eta2)
+                    axi += mf * uij
+                    azi += mf * wij
+            pp = vj * (pi + p[j])
+            axi -= pp * gwx
+            azi -= pp * gwz
+            dri += ri * vj * (uij * gwx + wij * gwz)
+            if alpha > 0.0:
+                vr = uij * dx + wij * dz
+                if vr < 0.0:
+                    muij = h * vr / (r2 + eta2)
+                    pij = -alpha * c0 * muij / (0.5 * (ri + rj))
+                    # -m_j Pi_ij grad W with m_j = rho_j V_j (times rho_i: divided below)
+                    axi -= ri * rj * vj * pij * gwx
+                    azi -= ri * rj * vj * pij * gwz
+        if visc_explicit:
+            axi += s00 * cx[i] + s01 * cz[i]
+            azi += s10 * cx[i] + s11 * cz[i]
+        ax[i] = axi / ri + gx
+        az[i] = azi / ri + gz
+        drho[i] = dri

@@ -1,0 +1,308 @@
+"""Time stepping: symplectic predictor-corrector, variable time step, stability guards.
+
+Symplectic scheme (the reference's, reference-implementation.md section 6), per step:
+forces at ``n``; ``x^{n+1/2} = x^n + dt/2 v^n``, ``v^{n+1/2} = v^n + dt/2 a^n``,
+``rho^{n+1/2} = rho^n + dt/2 Drho^n``; forces at ``n + 1/2``;
+``v^{n+1} = v^n + dt a^{n+1/2}``, ``x^{n+1} = x^n + dt/2 (v^n + v^{n+1}) + shift``,
+``rho^{n+1} = rho^n (2 - eps)/(2 + eps)`` with ``eps = -dt Drho^{n+1/2}/rho^{n+1/2}``.
+``integrator: pec`` reuses the accelerations of the previous half-step in the predictor,
+so each step costs one force evaluation (PySPH's PEC scheme; used by the peer benchmark).
+
+Time step (science.md eq. A.1), over fluid particles:
+``dt = A_CFL min[h/c0, rho h^2/mu (explicit viscosity only), sqrt(h/|a|), kappa rho0/|Drho/Dt|]``.
+The active bound is counted per step and reported.
+
+Guards run on the Python side after every step (NaN checks inside fastmath kernels are
+unreliable): non-finite state, density outside ``[rho_min, rho_max]``, a particle more
+than ``dp/2`` behind a wall surface (through the wall), a particle outside the domain,
+and a time step below ``dt_min``. A tripped guard raises `Unstable`, naming the guard,
+the time and the particle id; the stepper keeps the state as it was then.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from numba import prange
+
+from ._jit import kernel
+from .eos import tait_pressure
+from .equations import force_pass, gradient_pass
+from .neighbours import Grid, NeighbourList
+from .options import Domain, Numerics
+from .particles import KIND_FLUID, KIND_OUT, Particles, PhaseTable
+from .shifting import shift_displacement
+from .viscosity import make_viscosity
+
+DT_LIMITS = ("acoustic", "viscous", "force", "density")
+
+
+class Unstable(RuntimeError):
+    """A stability guard tripped: ``guard`` (name), ``time`` [s], ``particle`` (id)."""
+
+    def __init__(self, guard: str, time: float, particle: int, detail: str):
+        self.guard = guard
+        self.time = time
+        self.particle = particle
+        self.detail = detail
+        super().__init__(f"{guard} at t = {time:.6g} s (particle {particle}): {detail}")
+
+
+@kernel(parallel=True)
+def update_pressure(n, kind, rho, p, phase, ph_rho0, c0, gamma, rho_min, rho_max):
+    for i in prange(n):
+        if kind[i] == KIND_FLUID:
+            p[i] = tait_pressure(rho[i], ph_rho0[phase[i]], c0, gamma, rho_min, rho_max)
+
+
+@kernel(parallel=True)
+def predictor(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, rho_n,
+              dt, ph_rho0, c0, gamma, rho_min, rho_max, periodic, xlo, lx):
+    """Save the ``n`` level and advance fluid particles by half a step."""
+    hdt = 0.5 * dt
+    for i in prange(n):
+        if kind[i] != KIND_FLUID:
+            continue
+        x0[i] = x[i]
+        z0[i] = z[i]
+        u0[i] = u[i]
+        w0[i] = w[i]
+        rho_n[i] = rho[i]
+        xi = x[i] + hdt * u[i]
+        if periodic:
+            if xi >= xlo + lx:
+                xi -= lx
+            elif xi < xlo:
+                xi += lx
+        x[i] = xi
+        z[i] = z[i] + hdt * w[i]
+        u[i] = u[i] + hdt * ax[i]
+        w[i] = w[i] + hdt * az[i]
+        rho[i] = rho[i] + hdt * drho[i]
+        p[i] = tait_pressure(rho[i], ph_rho0[phase[i]], c0, gamma, rho_min, rho_max)
+
+
+@kernel(parallel=True)
+def corrector(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, rho_n,
+              dt, ph_rho0, c0, gamma, rho_min, rho_max, periodic, xlo, lx,
+              shift_on, coef, tfs, clamp, h, dp, gcx, gcz, divr, outflow_x):
+    """Complete the step from the ``n`` level; returns how many particles left."""
+    n_out = 0
+    for i in prange(n):
+        if kind[i] != KIND_FLUID:
+            continue
+        un = u0[i] + dt * ax[i]
+        wn = w0[i] + dt * az[i]
+        eps = -drho[i] / rho[i] * dt
+        rho[i] = rho_n[i] * (2.0 - eps) / (2.0 + eps)
+        sx = 0.0
+        sz = 0.0
+        if shift_on:
+            speed = math.sqrt(un * un + wn * wn)
+            sx, sz = shift_displacement(gcx[i], gcz[i], divr[i], speed, dt, h, dp,
+                                        coef, tfs, clamp)
+        xi = x0[i] + 0.5 * dt * (u0[i] + un) + sx
+        if periodic:
+            if xi >= xlo + lx:
+                xi -= lx
+            elif xi < xlo:
+                xi += lx
+        x[i] = xi
+        z[i] = z0[i] + 0.5 * dt * (w0[i] + wn) + sz
+        u[i] = un
+        w[i] = wn
+        p[i] = tait_pressure(rho[i], ph_rho0[phase[i]], c0, gamma, rho_min, rho_max)
+        if xi > outflow_x:
+            kind[i] = KIND_OUT
+            n_out += 1
+    return n_out
+
+
+@kernel(parallel=True)
+def dt_stats(n, kind, u, w, rho, mu, ax, az, drho):
+    """Maxima over fluid particles: ``|a|^2``, ``|Drho/Dt|``, ``mu/rho``, ``|v|^2``."""
+    a2 = 0.0
+    dr = 0.0
+    nu = 0.0
+    v2 = 0.0
+    for i in prange(n):
+        if kind[i] != KIND_FLUID:
+            continue
+        a2 = max(a2, ax[i] * ax[i] + az[i] * az[i])
+        dr = max(dr, abs(drho[i]))
+        nu = max(nu, mu[i] / rho[i])
+        v2 = max(v2, u[i] * u[i] + w[i] * w[i])
+    return a2, dr, nu, v2
+
+
+class Stepper:
+    """Advances a particle state in time; owns the neighbour list and the timers."""
+
+    def __init__(self, pa: Particles, phases: PhaseTable, num: Numerics, domain: Domain,
+                 t: float = 0.0):
+        self.pa = pa
+        self.phases = phases
+        self.num = num
+        self.domain = domain
+        self.visc = make_viscosity(num.viscosity)
+        if num.viscous_operator not in ("hybrid", "stress"):
+            raise ValueError(f"unknown viscous operator {num.viscous_operator!r}")
+        self.morris = num.viscous_operator == "hybrid"
+        self.fluid_rows = self.visc.needs_gradient or num.shifting.enabled
+        if num.integrator not in ("symplectic", "pec"):
+            raise ValueError(f"unknown integrator {num.integrator!r}")
+        self.t = float(t)
+        self.steps = 0
+        self.h = num.h
+        self.gx, self.gz = num.gravity
+        skin = num.neighbour_skin * self.h
+        radius = 2.0 * self.h + skin
+        self.grid = Grid.covering(domain.xmin, domain.xmax, domain.zmin, domain.zmax,
+                                  radius, periodic=domain.periodic_x)
+        width = int(math.pi * (radius / num.dp) ** 2 * 1.3) + 8
+        self.nl = NeighbourList(self.grid, pa.n, radius, skin, width)
+        self.timers = {"neighbours": 0.0, "pairs": 0.0, "integration": 0.0}
+        self.dt_active = dict.fromkeys(DT_LIMITS, 0)
+        self.last_dt = 0.0
+        self.dt_stable = 0.0
+        self._force_rebuild = True
+        rho0_min = float(phases.rho0.min())
+        self._rho0_ref = rho0_min
+        update_pressure(pa.n, pa.kind, pa.rho, pa.p, pa.phase, phases.rho0, num.c0,
+                        num.gamma, num.rho_min, num.rho_max)
+        self.evaluate()
+        self.check_guards(dt=None)
+
+    # -- forces ---------------------------------------------------------------
+    def evaluate(self) -> None:
+        """Both passes at the current state (rebuilding the list when needed)."""
+        pa, num, ph = self.pa, self.num, self.phases
+        t0 = time.perf_counter()
+        if self._force_rebuild or self.nl.needs_rebuild(pa):
+            self.nl.rebuild(pa)
+            self._force_rebuild = False
+        t1 = time.perf_counter()
+        n = self.nl.n_active
+        g = self.grid
+        gradient_pass(n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.mass, pa.kind, pa.phase,
+                      pa.wnx, pa.wnz, pa.wd, self.nl.nbr, self.nl.nn, self.h, num.dp,
+                      g.periodic, g.lx, self.gx, self.gz, num.wall_beta_max,
+                      ph.tau_y, ph.k, ph.n, ph.mu_reg,
+                      pa.txx, pa.txz, pa.tzz, pa.gdot, pa.mu, pa.cx, pa.cz,
+                      pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
+                      self.fluid_rows)
+        if self.morris:
+            s = (pa.qxx, pa.qxz, pa.qzx, pa.qzz)
+        else:
+            s = (pa.txx, pa.txz, pa.txz, pa.tzz)
+        force_pass(n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.mass, pa.kind, pa.phase,
+                   pa.wnx, pa.wnz, pa.wd, self.nl.nbr, self.nl.nn, self.h, num.dp,
+                   g.periodic, g.lx, self.gx, self.gz, num.c0, num.gamma,
+                   num.density_diffusion, num.artificial_viscosity,
+                   self.visc.in_force_pass, self.morris, num.wall_beta_max, ph.rho0,
+                   pa.mu, *s, pa.cx, pa.cz, pa.ax, pa.az, pa.drho)
+        self._stats = dt_stats(n, pa.kind, pa.u, pa.w, pa.rho, pa.mu, pa.ax, pa.az,
+                               pa.drho)
+        t2 = time.perf_counter()
+        self.timers["neighbours"] += t1 - t0
+        self.timers["pairs"] += t2 - t1
+
+    def stable_dt(self) -> tuple[float, str]:
+        """The eq. A.1 time step from the latest evaluation, and its active bound."""
+        a2, dr, nu, _ = self._stats
+        h, num = self.h, self.num
+        bounds = {
+            "acoustic": h / num.c0,
+            "viscous": self.visc.dt_bound(h, nu),
+            "force": math.sqrt(h / math.sqrt(a2)) if a2 > 0 else math.inf,
+            "density": num.kappa * self._rho0_ref / dr if dr > 0 else math.inf,
+        }
+        name = min(bounds, key=bounds.get)
+        return num.cfl * bounds[name], name
+
+    # -- one step -------------------------------------------------------------
+    def advance(self, t_target: float = math.inf) -> float:
+        """Take one step (not past ``t_target``); returns the step taken [s]."""
+        pa, num, ph = self.pa, self.num, self.phases
+        if num.integrator == "symplectic" and self.steps > 0:
+            self.evaluate()
+        dt, limit = self.stable_dt()
+        if not dt >= num.dt_min:
+            raise Unstable("time step collapse", self.t, -1,
+                           f"dt = {dt:.3g} s below dt_min = {num.dt_min:.3g} s "
+                           f"(active bound: {limit})")
+        self.dt_active[limit] += 1
+        self.dt_stable = dt
+        dt = min(dt, t_target - self.t) if t_target - self.t > 1e-12 else dt
+        d = self.domain
+        t0 = time.perf_counter()
+        predictor(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
+                  pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
+                  ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
+                  d.periodic_x, d.xmin, d.lx)
+        self.timers["integration"] += time.perf_counter() - t0
+        self.evaluate()
+        t0 = time.perf_counter()
+        s = num.shifting
+        n_out = corrector(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
+                          pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
+                          ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
+                          d.periodic_x, d.xmin, d.lx, s.enabled, s.coefficient,
+                          s.surface_threshold, s.clamp, self.h, num.dp,
+                          pa.gcx, pa.gcz, pa.divr, d.outflow_x)
+        self.visc.after_update(self, dt)
+        self.timers["integration"] += time.perf_counter() - t0
+        if n_out:
+            self._force_rebuild = True
+        self.t += dt
+        self.steps += 1
+        self.last_dt = dt
+        self.check_guards(dt)
+        return dt
+
+    # -- guards ---------------------------------------------------------------
+    def check_guards(self, dt) -> None:
+        """Raise `Unstable` if the state is no longer physical (see module docstring)."""
+        pa, num, d = self.pa, self.num, self.domain
+        fl = pa.kind == KIND_FLUID
+        if not fl.any():
+            return
+        for name in ("x", "z", "u", "w", "rho"):
+            a = getattr(pa, name)
+            if not np.isfinite(a[fl].sum()):
+                bad = np.flatnonzero(fl & ~np.isfinite(a))
+                pid = int(pa.pid[bad[0]]) if bad.size else -1
+                raise Unstable("non-finite state", self.t, pid, f"{name} is NaN or inf")
+        rho = pa.rho[fl]
+        lo, hi = rho.min(), rho.max()
+        if lo < num.rho_min or hi > num.rho_max:
+            k = int(np.argmin(rho)) if lo < num.rho_min else int(np.argmax(rho))
+            pid = int(pa.pid[np.flatnonzero(fl)[k]])
+            raise Unstable("density out of range", self.t, pid,
+                           f"rho = {rho[k]:.6g} kg/m3 outside "
+                           f"[{num.rho_min:g}, {num.rho_max:g}]")
+        ws = pa.wall_s[fl]
+        k = int(np.argmin(ws))
+        if ws[k] < -0.5 * num.dp:
+            pid = int(pa.pid[np.flatnonzero(fl)[k]])
+            raise Unstable("particle through a wall", self.t, pid,
+                           f"{-ws[k] / num.dp:.2f} dp behind the wall surface")
+        x, z = pa.x[fl], pa.z[fl]
+        out = (z < d.zmin) | (z > d.zmax)
+        if not d.periodic_x:
+            out |= (x < d.xmin) | (x > d.xmax)
+        if out.any():
+            k = int(np.argmax(out))
+            pid = int(pa.pid[np.flatnonzero(fl)[k]])
+            raise Unstable("particle escaped the domain", self.t, pid,
+                           f"at (x, z) = ({x[k]:.4g}, {z[k]:.4g}) m")
+
+    # -- reporting --------------------------------------------------------------
+    @property
+    def n_fluid(self) -> int:
+        return int(np.count_nonzero(self.pa.kind == KIND_FLUID))
+
+    @property
+    def n_out(self) -> int:
+        return int(np.count_nonzero(self.pa.kind == KIND_OUT))

@@ -1,0 +1,20 @@
+"""Scene builders: each turns the ``scene`` block of a run file into particles and a domain.
+
+A builder is ``build(params, phases, numerics) -> Scene``. Validation scenes live in
+`sph.scenes.validation`; geometry helpers (fluid lattices, wall layers, hydrostatic
+start) in `sph.scenes.geometry`.
+"""
+from .geometry import Scene
+from .validation import BUILDERS
+
+__all__ = ["Scene", "BUILDERS", "build_scene"]
+
+
+def build_scene(params: dict, phases, numerics) -> Scene:
+    """Build the scene described by ``params`` (its ``type`` picks the builder)."""
+    kind = params["type"]
+    try:
+        builder = BUILDERS[kind]
+    except KeyError:
+        raise ValueError(f"unknown scene type {kind!r}; allowed: {', '.join(BUILDERS)}") from None
+    return builder(params, phases, numerics)

@@ -1,0 +1,121 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: sph run file
+description: >
+  One simulation. SI units throughout (m, s, kg, Pa, Pa s, Pa s^n). Every key not
+  given takes the default shown here; the resolved file (defaults filled in) is stored
+  in every output.
+type: object
+additionalProperties: false
+required: [scene, phases, numerics, time]
+properties:
+  name:
+    type: string
+    description: free label of the run, copied into the outputs
+  scene:
+    type: object
+    description: the geometry; `type` picks the builder, the other keys are its own (see $defs)
+    required: [type]
+    properties:
+      type:
+        enum: [still_tank, channel, layer, dambreak]
+  phases:
+    type: array
+    minItems: 1
+    description: materials; the scene's fluid is phase 0
+    items:
+      type: object
+      additionalProperties: false
+      required: [name, tau_y, k, n, mu_reg]
+      properties:
+        name: {type: string, minLength: 1}
+        rho0: {type: number, exclusiveMinimum: 0, default: 1000.0, description: "rest density [kg m-3]"}
+        tau_y: {type: number, minimum: 0, description: "yield stress [Pa]"}
+        k: {type: number, exclusiveMinimum: 0, description: "consistency [Pa s^n] (the viscosity for n = 1)"}
+        n: {type: number, exclusiveMinimum: 0, maximum: 1, description: "flow index [-]"}
+        mu_reg: {type: number, exclusiveMinimum: 0, description: "viscosity cap of the regularised law [Pa s]"}
+  gravity:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: gravity (g sin(theta), -g cos(theta)) in the channel frame
+    properties:
+      g: {type: number, minimum: 0, default: 9.81, description: "magnitude [m s-2]"}
+      slope_deg: {type: number, minimum: -90, maximum: 90, default: 0.0, description: "slope theta [deg]; 90 drives along x alone"}
+  numerics:
+    type: object
+    additionalProperties: false
+    required: [dp, c0]
+    properties:
+      dp: {type: number, exclusiveMinimum: 0, description: "particle spacing [m]"}
+      c0: {type: number, exclusiveMinimum: 0, description: "numerical speed of sound [m s-1]"}
+      h_over_dp: {type: number, minimum: 1.0, maximum: 4.0, default: 1.3, description: "smoothing length over spacing (support 2h)"}
+      gamma: {type: number, exclusiveMinimum: 1, default: 7.0, description: "Tait exponent"}
+      cfl: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2, description: "A_CFL of eq. A.1"}
+      rho_min: {type: number, exclusiveMinimum: 0, default: 500.0, description: "lower density guard [kg m-3]"}
+      rho_max: {type: number, exclusiveMinimum: 0, default: 3000.0, description: "upper density guard [kg m-3]"}
+      density_diffusion: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "Fourtakas delta (0 switches it off)"}
+      artificial_viscosity: {type: number, minimum: 0, default: 0.0, description: "Monaghan alpha (0 in the study)"}
+      viscosity: {enum: [explicit, none], default: explicit, description: "treatment of the viscous stress (none: inviscid, artificial viscosity only)"}
+      viscous_operator: {enum: [hybrid, stress], default: hybrid, description: "stress: divergence of the whole stress tensor (the reference's path; lattice null modes); hybrid: compact Morris form for div(mu grad v) plus the stress form for div(mu grad v^T)"}
+      integrator: {enum: [symplectic, pec], default: symplectic, description: "symplectic: two force evaluations per step; pec: one (PySPH's scheme)"}
+      shifting:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {type: boolean, default: true}
+          coefficient: {type: number, maximum: 0, default: -10.0, description: "A of dr = A h |v| dt grad C"}
+          surface_threshold: {type: number, minimum: 0, exclusiveMaximum: 2, default: 1.5, description: "free surface where div r is below this"}
+          clamp: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.1, description: "largest shift per step and component, in dp"}
+      wall_beta_max: {type: number, minimum: 1, default: 1.5, description: "cap of the wall mirror factor beta = 1 + d_b/d_i (Morris 1997: 1.5)"}
+      neighbour_skin: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "Verlet skin, in h"}
+      kappa: {type: number, exclusiveMinimum: 0, default: 0.001, description: "density-rate factor of eq. A.1"}
+      dt_min: {type: number, exclusiveMinimum: 0, default: 1.0e-9, description: "time-step floor [s]: below it the run fails"}
+  time:
+    type: object
+    additionalProperties: false
+    required: [t_end]
+    properties:
+      t_end: {type: number, exclusiveMinimum: 0, description: "end time [s]"}
+      output_interval: {type: number, exclusiveMinimum: 0, default: 0.01, description: "frame interval [s]"}
+      segment_start: {type: number, default: 0.0, description: "time [s] at which this segment's clock starts (science.md section 3)"}
+      checkpoint_interval: {type: number, exclusiveMinimum: 0, default: 600.0, description: "wall-clock seconds between checkpoints"}
+
+$defs:
+  still_tank:
+    type: object
+    additionalProperties: false
+    required: [type, width, depth]
+    properties:
+      type: {const: still_tank}
+      width: {type: number, exclusiveMinimum: 0, description: "tank width [m]"}
+      depth: {type: number, exclusiveMinimum: 0, description: "fluid depth [m]"}
+      tank_height: {type: number, exclusiveMinimum: 0, description: "wall height [m] (default 1.5 depth)"}
+  channel:
+    type: object
+    additionalProperties: false
+    required: [type, length, gap]
+    properties:
+      type: {const: channel}
+      length: {type: number, exclusiveMinimum: 0, description: "periodic length [m]"}
+      gap: {type: number, exclusiveMinimum: 0, description: "distance between the plates [m]"}
+      plate_velocity: {type: number, default: 0.0, description: "velocity of the upper plate [m s-1] (Couette)"}
+  layer:
+    type: object
+    additionalProperties: false
+    required: [type, length, depth]
+    properties:
+      type: {const: layer}
+      length: {type: number, exclusiveMinimum: 0, description: "periodic length [m]"}
+      depth: {type: number, exclusiveMinimum: 0, description: "layer depth [m]"}
+  dambreak:
+    type: object
+    additionalProperties: false
+    required: [type, column_width, column_height, tank_length, tank_height]
+    properties:
+      type: {const: dambreak}
+      column_width: {type: number, exclusiveMinimum: 0, description: "[m]"}
+      column_height: {type: number, exclusiveMinimum: 0, description: "[m]"}
+      tank_length: {type: number, exclusiveMinimum: 0, description: "[m]"}
+      tank_height: {type: number, exclusiveMinimum: 0, description: "[m]"}
+      wall_layers: {type: integer, minimum: 1, description: "wall layers (default: enough for the kernel)"}

@@ -1,0 +1,37 @@
+"""Fixed wall particles that give no-slip and no penetration by themselves.
+
+Walls are layers of fixed particles behind each wall surface; each knows its inward
+unit normal ``n_b`` and its depth ``d_b`` behind the surface.
+
+* **Velocity (no-slip).** In the velocity gradient a wall particle ``b`` seen from fluid
+  particle ``i`` carries a mirror velocity such that ``v_i - v_b = beta_ib (v_i - v_w)``
+  with ``beta_ib = min(beta_max, 1 + d_b / d_i)`` (Morris, Fox & Zhu 1997; Takeda et al.
+  1994), ``d_i = (r_i - r_b).n_b - d_b`` the distance of ``i`` from the wall surface,
+  floored at ``dp/2``. This extrapolates the fluid velocity linearly through the wall so
+  that it equals ``v_w`` on the wall surface itself; the reference's rule
+  ``v_b = -v_i`` is ``beta = 2`` for every wall particle, which is exact only for the
+  first wall layer seen from the first fluid layer, and needed eight layers of stiff
+  fluid to compensate. The stress divergence uses the exact adjoint of that term,
+  ``tau_i . c_i / rho_i`` with ``c_i = sum_b beta_ib V_b grad W_ib``, which keeps the
+  viscous operator symmetric (`sph.viscosity`); the Morris part of the ``hybrid``
+  operator sees the wall at the same mirror velocity.
+* **Pressure (no penetration).** Each wall particle takes the pressure extrapolated
+  from its fluid neighbours with the hydrostatic correction of Adami, Hu & Adams (2012),
+  ``p_b = [sum_f p_f W_bf + g . sum_f rho_f (r_b - r_f) W_bf] / sum_f W_bf`` (walls are
+  fixed, so their acceleration is zero), and a volume ``V_b = dp^2``.
+"""
+from ._jit import formula
+
+
+@formula
+def mirror_beta(dx, dz, wnx, wnz, wd, dp, beta_max):
+    """``beta_ib`` for fluid ``i`` and wall ``b`` separated by ``(dx, dz) = r_i - r_b``."""
+    di = dx * wnx + dz * wnz - wd
+    di = max(di, 0.5 * dp)
+    return min(beta_max, 1.0 + wd / di)
+
+
+@formula
+def surface_distance(dx, dz, wnx, wnz, wd):
+    """Signed distance of a fluid particle from the surface of wall particle ``b``."""
+    return dx * wnx + dz * wnz - wd
