@@ -1,0 +1,42 @@
+"""Same config, same numbers: bitwise identical results for 1 and 2 threads."""
+import numba
+import numpy as np
+import pytest
+
+from sph.config import Run, validate
+from sph.integrate import Stepper
+from sph.particles import PERSISTENT_FLOAT
+from sph.scenes import build_scene
+
+from ._tiny import tiny
+
+
+def _run(threads, steps=300):
+    numba.set_num_threads(threads)
+    try:
+        run = Run.from_config(validate(tiny()))
+        sc = build_scene(run.config["scene"], run.phases, run.numerics)
+        st = Stepper(sc.particles, run.phases, run.numerics, sc.domain)
+        for _ in range(steps):
+            st.advance()
+        return {k: st.pa.by_pid(k) for k in PERSISTENT_FLOAT}, st
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
+def test_bitwise_identical_for_1_and_2_threads():
+    a, sa = _run(1)
+    b, sb = _run(2)
+    assert sa.nl.builds > 1          # the re-sort and list rebuild were exercised
+    assert np.abs(a["u"]).max() > 0  # something moved
+    for k in a:
+        assert np.array_equal(a[k], b[k]), f"{k} differs between 1 and 2 threads"
+    assert sa.t == sb.t
+
+
+def test_repeatable():
+    a, _ = _run(numba.config.NUMBA_NUM_THREADS, steps=20)
+    b, _ = _run(numba.config.NUMBA_NUM_THREADS, steps=20)
+    for k in a:
+        assert np.array_equal(a[k], b[k])

@@ -1,0 +1,86 @@
+"""Stability guards: each names itself, the time and the particle."""
+import numpy as np
+import pytest
+
+from sph.config import Run, validate
+from sph.integrate import Stepper, Unstable
+from sph.particles import KIND_FLUID
+from sph.scenes import build_scene
+
+from ._tiny import tiny
+
+
+@pytest.fixture
+def stepper():
+    run = Run.from_config(validate(tiny()))
+    sc = build_scene(run.config["scene"], run.phases, run.numerics)
+    st = Stepper(sc.particles, run.phases, run.numerics, sc.domain)
+    for _ in range(5):
+        st.advance()
+    return st
+
+
+def _slot(st):
+    return int(np.flatnonzero(st.pa.kind == KIND_FLUID)[7])
+
+
+@pytest.mark.parametrize("guard, poke", [
+    ("non-finite state", lambda pa, s: pa.u.__setitem__(s, np.nan)),
+    ("density out of range", lambda pa, s: pa.rho.__setitem__(s, 400.0)),
+    ("particle escaped the domain", lambda pa, s: pa.z.__setitem__(s, 10.0)),
+])
+def test_guard_names_cause_time_and_particle(stepper, guard, poke):
+    s = _slot(stepper)
+    pid = int(stepper.pa.pid[s])
+    poke(stepper.pa, s)
+    with pytest.raises(Unstable) as exc:
+        stepper.check_guards(dt=stepper.last_dt)
+    assert exc.value.guard == guard
+    assert exc.value.particle == pid
+    assert exc.value.time == stepper.t > 0
+    assert guard in str(exc.value) and str(pid) in str(exc.value)
+
+
+def test_particle_through_wall(stepper):
+    pa = stepper.pa
+    s = _slot(stepper)
+    pid = int(pa.pid[s])
+    pa.z[s] = -1.2 * 0.005     # between the first and second wall layers
+    pa.x[s] = 0.1012
+    stepper.evaluate()          # the wall distance comes from the pair pass
+    with pytest.raises(Unstable) as exc:
+        stepper.check_guards(dt=stepper.last_dt)
+    assert exc.value.guard == "particle through a wall"
+    assert exc.value.particle == pid
+
+
+def _stiff(cfl):
+    # Newtonian, mu = 200 Pa s: rho h^2/mu = 2.1e-4 s against h/c0 = 6.5e-4 s. The
+    # density-rate bound of eq. A.1 would otherwise shrink dt as the blow-up starts and
+    # hide it, so kappa is made ineffective here.
+    cfg = tiny()
+    cfg["phases"] = [{"name": "stiff", "tau_y": 0.0, "k": 200.0, "n": 1.0, "mu_reg": 200.0}]
+    cfg["numerics"].update(cfl=cfl, kappa=1e3)
+    run = Run.from_config(validate(cfg))
+    sc = build_scene(run.config["scene"], run.phases, run.numerics)
+    return Stepper(sc.particles, run.phases, run.numerics, sc.domain)
+
+
+def test_explicit_viscosity_above_its_bound_blows_up_and_is_caught():
+    st = _stiff(cfl=1.0)
+    st.visc.dt_bound = lambda h, nu: float("inf")    # drop the viscous bound of eq. A.1
+    with pytest.raises(Unstable) as exc:
+        for _ in range(500):
+            st.advance()
+    assert st.steps < 100                            # it fails fast, not by accident
+    assert exc.value.guard in ("non-finite state", "density out of range",
+                               "particle escaped the domain", "particle through a wall")
+
+
+def test_explicit_viscosity_within_its_bound_is_stable():
+    st = _stiff(cfl=0.2)
+    for _ in range(500):
+        st.advance()
+    assert st.dt_active["viscous"] == 500
+    fl = st.pa.kind == KIND_FLUID
+    assert np.abs(st.pa.u[fl]).max() < 0.1           # a slow viscous slump, no blow-up
