@@ -1,0 +1,223 @@
+"""Channel validation (validation.md sections 1.2, 1.4, 1.5, 6.5): periodic plane channel
+between no-slip plates, driven by a body force along x (``slope_deg = 90``, ``g = f``).
+
+* HB plane Poiseuille against the exact solution of the *regularised* (capped) law,
+  `sph.exact.capped_poiseuille_*`, which is what the solver can converge to for any
+  ``mu_reg`` (section 1.4). A small cap keeps the explicit viscous step affordable.
+* Newtonian start-up Poiseuille (Morris, Fox & Zhu 1997) against the Fourier series at
+  several times, and its convergence with resolution.
+* Conservation of mass: particle masses are constants, so the fluid mass must be
+  unchanged to the last bit however the slots are re-sorted.
+
+Profiles are compared on the particles themselves (no interpolation), with the wall
+surfaces at ``z = 0`` and ``z = gap`` as laid out by the ``channel`` scene.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sph import exact
+from sph.integrate import Stepper
+from sph.options import Numerics
+from sph.particles import Phase, PhaseTable
+from sph.scenes import build_scene
+
+# Carbopol (validation.md "Conventions"), SI units.
+TAU_Y, K, N, RHO = 58.0, 35.0, 0.33, 1000.0
+G_EARTH = 9.81
+
+
+def make_channel(ncross: int, gap: float, f: float, phase: Phase, c0: float,
+                 length_dp: int = 12) -> tuple[Stepper, float]:
+    """A periodic channel ``ncross`` particles across, driven by body force ``f``."""
+    dp = gap / ncross
+    # wall_beta_max passed explicitly: its default was just changed (options.py).
+    num = Numerics(dp=dp, c0=c0, slope_deg=90.0, g=f, wall_beta_max=1.5)
+    phases = PhaseTable([phase])
+    scene = build_scene({"type": "channel", "length": length_dp * dp, "gap": gap},
+                        phases, num)
+    return Stepper(scene.particles, phases, num, scene.domain), dp
+
+
+def run_to(st: Stepper, t_end: float) -> None:
+    while st.t < t_end - 1e-12:
+        st.advance(t_end)
+
+
+def fluid(st: Stepper) -> np.ndarray:
+    return st.pa.kind == 0
+
+
+def stress_norm(pa) -> np.ndarray:
+    """``|tau| = sqrt(tau:tau/2)`` (validation.md section 0.1 convention)."""
+    return np.sqrt(0.5 * (pa.txx**2 + pa.tzz**2) + pa.txz**2)
+
+
+def layer_means(coord: np.ndarray, values: np.ndarray, dp: float):
+    """Mean coordinate and value per lattice layer (layers ``dp`` thick from 0)."""
+    idx = np.floor(coord / dp + 1e-9).astype(int)
+    keys = np.unique(idx)
+    c = np.array([coord[idx == k].mean() for k in keys])
+    v = np.array([values[idx == k].mean() for k in keys])
+    return c, v
+
+
+# --------------------------------------------------------------------------------------
+# HB plane Poiseuille (sections 1.2, 1.4)
+# --------------------------------------------------------------------------------------
+
+HB_H = 0.010            # half-width [m]
+HB_F = 2.0 * G_EARTH    # body force [m/s2]: G = rho f = 19620 Pa/m
+HB_MU_REG = 50.0        # cap [Pa s]: dt_visc = 0.2 rho h^2/mu_reg ~ 3e-6 s at 30 across
+HB_C0 = 2.0             # >= 10 x the plug speed 0.12 m/s (Mach < 0.06)
+HB_T_END = 0.3          # the centre speed is within 0.4 % of its final value by then
+
+
+def _hb_run(ncross: int) -> dict:
+    st, dp = make_channel(ncross, 2 * HB_H, HB_F,
+                          Phase("carbopol", RHO, TAU_Y, K, N, HB_MU_REG), HB_C0)
+    m0 = st.pa.by_pid("mass")
+    kind0 = st.pa.by_pid("kind")
+    run_to(st, HB_T_END)
+    return {"st": st, "dp": dp, "ncross": ncross, "m0": m0, "kind0": kind0}
+
+
+@pytest.fixture(scope="module")
+def hb30():
+    return _hb_run(30)
+
+
+def _check_hb_centre(run: dict, tol: float) -> None:
+    st, dp = run["st"], run["dp"]
+    pa, fl = st.pa, fluid(st)
+    y = pa.z[fl] - HB_H
+    centre = np.abs(y) < dp  # the two layers either side of the centre line (|y| = dp/2)
+    u_c = pa.u[fl][centre].mean()
+    u_exact = exact.capped_poiseuille_centre_speed(HB_H, RHO * HB_F, TAU_Y, K, N, HB_MU_REG)
+    rel = u_c / u_exact - 1.0
+    print(f"HB Poiseuille {run['ncross']} across: centre speed {u_c:.5f} m/s, "
+          f"exact {u_exact:.5f} m/s, rel {rel:+.4f} (tol {tol})")
+    assert abs(rel) < tol
+
+
+def _check_hb_plug(run: dict, tol_dp: float) -> None:
+    st, dp = run["st"], run["dp"]
+    pa, fl = st.pa, fluid(st)
+    ay = np.abs(pa.z[fl] - HB_H)
+    # layers of |y| (the lattice is symmetric about the centre line: |y| = (k + 1/2) dp)
+    c, tau = layer_means(ay, stress_norm(pa)[fl], dp)
+    # plug edge from the stress criterion |tau| = tau_y (validation.md section 6.3):
+    # first layer outwards at or above tau_y, linear interpolation with the one inside.
+    k = int(np.flatnonzero(tau >= TAU_Y)[0])
+    assert k > 0, "no unyielded layer at the centre line"
+    y_p = c[k - 1] + (TAU_Y - tau[k - 1]) / (tau[k] - tau[k - 1]) * (c[k] - c[k - 1])
+    y_0 = exact.hb_poiseuille_plug_half_width(HB_H, RHO * HB_F, TAU_Y, K, N)
+    print(f"HB Poiseuille {run['ncross']} across: plug half-width {y_p * 1e3:.3f} mm, "
+          f"tau_y/G {y_0 * 1e3:.3f} mm, diff {(y_p - y_0) / dp:+.2f} dp (tol {tol_dp} dp)")
+    assert abs(y_p - y_0) < tol_dp * dp
+
+
+def test_hb_poiseuille_centre_speed(hb30):
+    # Tolerance 3 %: the spec asks for 1-2 % on the plug speed at the default case; the
+    # brief for this smaller case asks for 3 %. It fails for a stress-norm factor-2 bug
+    # (u ~ tau^(1/n) = tau^3 here), a wrong cap (exact centre speed moves 4 % between
+    # mu_reg = 50 and the ideal law) or a wall that slips.
+    _check_hb_centre(hb30, 0.03)
+
+
+def test_hb_poiseuille_plug_half_width(hb30):
+    # The stress criterion |tau| < tau_y locates the plug edge at y_0 = tau_y/G for any
+    # cap (steady momentum balance gives tau = G y whatever the law). Tolerance: about
+    # 2 dp (validation.md section 1.2); a factor-2 error in the stress norm would move
+    # the edge by y_0/2 = 2.2 dp and fail.
+    _check_hb_plug(hb30, 2.0)
+
+
+def test_hb_poiseuille_mass_exact(hb30):
+    # Mass is a per-particle constant (no summation density): after thousands of steps
+    # with the plug carried four times round the period and the slots re-sorted, each
+    # particle's mass, the fluid count and the total must be bitwise unchanged. The
+    # total is summed in particle-id order with math.fsum (exactly rounded), so the
+    # comparison is exact equality, not a tolerance.
+    st = hb30["st"]
+    pa = st.pa
+    assert sorted(pa.pid.tolist()) == list(range(pa.n)), "particle ids are not a permutation"
+    m = pa.by_pid("mass")
+    kind = pa.by_pid("kind")
+    assert np.array_equal(kind, hb30["kind0"]), "particles changed kind (lost or gained)"
+    assert np.array_equal(m, hb30["m0"])
+    fl = kind == 0
+    assert math.fsum(m[fl]) == math.fsum(hb30["m0"][fl])
+
+
+@pytest.mark.slow
+def test_hb_poiseuille_40_across():
+    # Full resolution (40 across, about 3 minutes). Same tolerances and reasons as the
+    # 30-across tests; at higher resolution the result must not get worse.
+    run = _hb_run(40)
+    _check_hb_centre(run, 0.03)
+    _check_hb_plug(run, 2.0)
+
+
+# --------------------------------------------------------------------------------------
+# Newtonian start-up Poiseuille (Morris, Fox & Zhu 1997; section 1.5)
+# --------------------------------------------------------------------------------------
+
+M_L = 1e-3      # channel width [m]
+M_NU = 1e-6     # kinematic viscosity [m2/s]
+M_F = 1e-4      # body force [m/s2]: u_max = F L^2/(8 nu) = 1.25e-5 m/s, Re = 0.0125
+M_RHO = 1000.0
+# c0 = 1e-2 m/s: 800 x u_max (density variation ~ (u/c0)^2 ~ 1e-6), and the acoustic
+# bound 0.2 h/c0 = 1.3e-3 s (20 across) stays above the viscous bound
+# 0.2 h^2/nu = 8.5e-4 s, so the acoustic step is not the bottleneck (about 600 steps
+# to steady state).
+M_C0 = 1e-2
+M_UMAX = M_F * M_L**2 / (8.0 * M_NU)
+# Morris's plotting times (t = 0.0225, 0.045, 0.1125 s) and the steady state: the
+# slowest mode decays as exp(-pi^2 nu t/L^2), e-fold 0.101 s, < 1 % left at 0.5 s.
+M_TIMES = (0.0225, 0.045, 0.1125, 0.5)
+
+
+def _morris_errors(ncross: int) -> dict[float, float]:
+    """L2 error / u_max against the series at each of `M_TIMES`."""
+    mu = M_NU * M_RHO
+    st, _ = make_channel(ncross, M_L, M_F, Phase("water", M_RHO, 0.0, mu, 1.0, mu), M_C0)
+    errors = {}
+    for t in M_TIMES:
+        run_to(st, t)
+        pa, fl = st.pa, fluid(st)
+        ue = exact.morris_poiseuille(pa.z[fl], st.t, M_L, M_NU, M_F)
+        errors[t] = float(np.sqrt(np.mean((pa.u[fl] - ue) ** 2)) / M_UMAX)
+    print(f"Morris Poiseuille {ncross} across, L2/u_max:",
+          ", ".join(f"t={t}: {e:.4f}" for t, e in errors.items()))
+    return errors
+
+
+@pytest.fixture(scope="module")
+def morris20():
+    return _morris_errors(20)
+
+
+@pytest.fixture(scope="module")
+def morris10():
+    return _morris_errors(10)
+
+
+@pytest.mark.parametrize("t", M_TIMES)
+def test_morris_poiseuille_l2(morris20, t):
+    # Tolerance 2 % of u_max: validation.md section 1.5, "L2 error against the series
+    # below about 1-2 % at 20-40 particles across". Early times test the viscous
+    # operator in the interior, the steady state the wall condition as well.
+    assert morris20[t] < 0.02, f"L2 error {morris20[t]:.4f} of u_max at t = {t} s"
+
+
+def test_morris_poiseuille_converges(morris10, morris20):
+    # Doubling the resolution must reduce the steady-state error: by at least 20 %
+    # (a consistent first-order wall treatment halves it; 0.8 allows a pre-asymptotic
+    # mix and still fails if the error stagnates at a resolution-independent level).
+    t = M_TIMES[-1]
+    print(f"steady L2/u_max: 10 across {morris10[t]:.4f}, 20 across {morris20[t]:.4f}")
+    assert morris20[t] < 0.8 * morris10[t]

@@ -1,0 +1,223 @@
+"""Free-surface layer validation on the periodic ``layer`` scene (validation.md sections
+1.1, 1.4, 2.1, 6.2, 6.3): a uniform Carbopol layer on a no-slip bed inclined at
+``slope_deg``, free surface on top, periodic along the slope.
+
+* HB film (theta = 24 deg, h = 40 mm): surface speed against the exact solution of the
+  capped law (`sph.exact.capped_film_surface_speed`, exact for any cap) and plug
+  thickness from the stress criterion against ``h_p = tau_y/(rho g sin theta)``.
+* The free surface of a steady film must not rise or sink (section 6.2).
+* Yield (section 2.1, theta = 20 deg): a layer with G_s = 1.5 only creeps at the capped
+  law's Newtonian creep speed and is unyielded everywhere; a layer with G_s = 0.8 is
+  yielded at the bed and moves at the capped film speed.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sph import exact
+from sph.integrate import Stepper
+from sph.options import Numerics, Shifting
+from sph.particles import Phase, PhaseTable
+from sph.scenes import build_scene
+
+TAU_Y, K, N, RHO = 58.0, 35.0, 0.33, 1000.0
+G_EARTH = 9.81
+LENGTH_DP = 12  # periodic length in dp: uniform along x, only > 3 neighbour cells needed
+
+
+def make_layer(depth: float, nz: int, slope_deg: float, mu_reg: float, c0: float,
+               shifting: bool = True) -> tuple[Stepper, float]:
+    dp = depth / nz
+    num = Numerics(dp=dp, c0=c0, slope_deg=slope_deg, wall_beta_max=1.5,
+                   shifting=Shifting(enabled=shifting))
+    phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, mu_reg)])
+    scene = build_scene({"type": "layer", "length": LENGTH_DP * dp, "depth": depth},
+                        phases, num)
+    return Stepper(scene.particles, phases, num, scene.domain), dp
+
+
+def run_to(st: Stepper, t_end: float) -> None:
+    while st.t < t_end - 1e-12:
+        st.advance(t_end)
+
+
+def stress_norm(pa) -> np.ndarray:
+    return np.sqrt(0.5 * (pa.txx**2 + pa.tzz**2) + pa.txz**2)
+
+
+def surface_height(st: Stepper, dp: float) -> float:
+    """Free-surface height: mean z of the top particle of each column, plus dp/2."""
+    fl = st.pa.kind == 0
+    z = np.sort(st.pa.z[fl])
+    return float(z[-LENGTH_DP:].mean() + 0.5 * dp)
+
+
+def surface_speed(st: Stepper) -> float:
+    """Mean down-slope speed of the top ``LENGTH_DP`` particles (the surface row)."""
+    fl = st.pa.kind == 0
+    top = np.argsort(st.pa.z[fl])[-LENGTH_DP:]
+    return float(st.pa.u[fl][top].mean())
+
+
+# --------------------------------------------------------------------------------------
+# HB film, theta = 24 deg, h = 40 mm (sections 1.1, 1.4)
+# --------------------------------------------------------------------------------------
+
+F_SLOPE, F_DEPTH, F_NZ = 24.0, 0.040, 20
+# mu_reg = 25 Pa s: viscous bound 0.2 rho h^2/mu_reg = 5.4e-5 s equals the acoustic one
+# (0.2 h/c0 with c0 = 10 m/s >= 10 sqrt(g h cos theta) = 6 m/s and 45 x u_s), so the cap
+# costs nothing; the capped-law reference is exact for this cap (u_s = 0.2104 m/s
+# against 0.1596 m/s for the ideal law).
+F_MU_REG, F_C0 = 25.0, 10.0
+# Spin-up: the surface speed is within 1 % of its final value after about 1 s.
+F_T_END = 1.2
+
+
+def film_run(nz: int):
+    """The film with the rheology isolated: shifting off (see the surface test)."""
+    st, dp = make_layer(F_DEPTH, nz, F_SLOPE, F_MU_REG, F_C0,
+                        shifting=False)
+    run_to(st, F_T_END)
+    return st, dp
+
+
+@pytest.fixture(scope="module")
+def film():
+    return film_run(F_NZ)
+
+
+def check_film_surface_speed(st: Stepper, tol: float) -> None:
+    us = surface_speed(st)
+    ref = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
+    rel = us / ref - 1.0
+    print(f"film surface speed {us:.5f} m/s, exact (capped) {ref:.5f} m/s, rel {rel:+.4f}")
+    assert abs(rel) < tol
+
+
+def check_film_plug_thickness(st: Stepper, dp: float, tol: float) -> None:
+    pa = st.pa
+    fl = pa.kind == 0
+    z, tau = pa.z[fl], stress_norm(pa)[fl]
+    zs = surface_height(st, dp)
+    idx = np.floor(z / dp).astype(int)
+    keys = np.unique(idx)
+    zc = np.array([z[idx == k].mean() for k in keys])
+    tc = np.array([tau[idx == k].mean() for k in keys])
+    # last layer (upwards) still yielded; interpolate to |tau| = tau_y with the next one
+    k = int(np.flatnonzero(tc >= TAU_Y)[-1])
+    z_y = zc[k] + (tc[k] - TAU_Y) / (tc[k] - tc[k + 1]) * (zc[k + 1] - zc[k])
+    hp = zs - z_y
+    ref = exact.hb_film_plug_thickness(F_DEPTH, F_SLOPE, TAU_Y, K, N, RHO)
+    rel = hp / ref - 1.0
+    print(f"film plug thickness {hp * 1e3:.3f} mm, exact {ref * 1e3:.3f} mm, rel {rel:+.4f}")
+    assert abs(rel) < tol
+
+
+def test_film_surface_speed(film):
+    # Tolerance 5 %: u_s ~ h_0^(1+1/n) ~ h_0^4, so 5 % in u_s is 1.2 % (0.3 mm, 0.15 dp)
+    # in the sheared thickness, or 1.3 % in the bed stress; a factor-2 error in the
+    # stress norm, a slipping bed or a wrong cap fails by far more.
+    check_film_surface_speed(film[0], 0.05)
+
+
+def test_film_plug_thickness(film):
+    # Plug thickness from the stress criterion |tau| < tau_y (section 6.3), measured
+    # from the free surface; exact h_p = tau_y/(rho g sin theta) = 14.54 mm whatever the
+    # cap (steady momentum balance: tau = rho g sin theta (h - z)). Tolerance 5 % (0.73 mm,
+    # 0.36 dp): the stress must be right to about 3 Pa at the yield surface.
+    check_film_plug_thickness(*film, 0.05)
+
+
+@pytest.mark.slow
+def test_film_40_layers():
+    # Full resolution (40 particles across the depth, section 1.1's upper end); same
+    # tolerances and reasons as at 20.
+    st, dp = film_run(40)
+    check_film_surface_speed(st, 0.05)
+    check_film_plug_thickness(st, dp, 0.05)
+
+
+def test_film_free_surface_steady():
+    # Section 6.2: "no secular change of free-surface height". The film is uniform and
+    # incompressible to O((u/c0)^2), so once it is flowing its surface must stay put;
+    # this run uses the default numerics (shifting on). Tolerance: 0.02 dp over the
+    # second half of the spin-up (0.6 to 1.2 s); the compressible settling is
+    # gH/c0^2 ~ 4e-3 of the depth spread over the first acoustic periods, and 0.02 dp
+    # of depth is already 0.2 % of u_s (u_s ~ h_0^4).
+    st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True)
+    run_to(st, 0.5 * F_T_END)
+    z0 = surface_height(st, dp)
+    run_to(st, F_T_END)
+    dz = surface_height(st, dp) - z0
+    print(f"free-surface height change {dz / dp:+.4f} dp between t = {0.5 * F_T_END} "
+          f"and {F_T_END} s (surface speed {surface_speed(st):.4f} m/s)")
+    assert abs(dz) < 0.02 * dp
+
+
+# --------------------------------------------------------------------------------------
+# Yield: static and flowing layers at theta = 20 deg (section 2.1)
+# --------------------------------------------------------------------------------------
+
+Y_SLOPE = 20.0
+Y_MU_REG = 100.0  # creep speed rho g sin(theta) h^2/(2 mu_reg) = 2.2 mm/s at G_s = 1.5
+Y_NZ = 16
+Y_T_SETTLE = 0.02  # creep spin-up time h^2/nu = 1.3e-3 s (G_s = 1.5), 4.7e-3 s (G_s = 0.8)
+Y_T_END = 0.06
+
+
+def _yield_run(gs: float):
+    hs = exact.critical_depth(TAU_Y, Y_SLOPE, RHO)
+    depth = hs / gs
+    # c0 = 5 m/s >= 10 sqrt(g h cos theta) = 4.5 m/s for the deeper layer
+    st, dp = make_layer(depth, Y_NZ, Y_SLOPE, Y_MU_REG, 5.0)
+    run_to(st, Y_T_SETTLE)
+    vmax = 0.0
+    while st.t < Y_T_END - 1e-12:
+        st.advance(Y_T_END)
+        fl = st.pa.kind == 0
+        vmax = max(vmax, float(np.hypot(st.pa.u[fl], st.pa.w[fl]).max()))
+    return st, dp, depth, vmax
+
+
+def test_static_layer_only_creeps():
+    # G_s = 1.5 (depth = h_s/1.5): the bed stress 38.7 Pa is below tau_y, so the ideal
+    # law is static and the capped law creeps as a Newtonian fluid of viscosity mu_reg
+    # (section 1.4; exact here because the bed stress is also below tau_c = 92 Pa).
+    # Tolerance: max |v| at most 2 x creep after the spin-up (brief; the spatial error of
+    # the viscous operator at 16 layers is ~5-8 %, so 2x leaves margin yet fails for any
+    # real yielding: the G_s = 0.8 layer below moves at 3.5 x this creep speed).
+    st, _, depth, vmax = _yield_run(1.5)
+    creep = exact.creep_speed(depth, Y_SLOPE, Y_MU_REG, RHO)
+    fl = st.pa.kind == 0
+    tau_max = float(stress_norm(st.pa)[fl].max())
+    print(f"G_s = 1.5: max speed {vmax:.3e} m/s, creep {creep:.3e} m/s, "
+          f"ratio {vmax / creep:.3f}; max |tau| {tau_max:.1f} Pa")
+    assert vmax <= 2.0 * creep
+    # unyielded everywhere by the stress criterion: bed stress tau_y/1.5 = 38.7 Pa;
+    # tolerance to tau_y (a 50 % margin) allows the kernel-truncated surface and bed rows.
+    assert tau_max < TAU_Y
+
+
+def test_flowing_layer_moves_at_capped_speed():
+    # G_s = 0.8 (depth = h_s/0.8): the bed stress 72.5 Pa exceeds tau_y, so the bed is
+    # yielded by the stress criterion. With mu_reg = 100 Pa s the bed stress is still
+    # below tau_c = 92 Pa, so the capped law's speed (7.83 mm/s) is its Newtonian creep;
+    # the ideal-HB speed is only 7.4e-5 m/s. Tolerance 10 % on the surface speed
+    # (brief). The Newtonian operator error at 16 layers is a 3.7 % lattice deficit of
+    # the Morris Laplacian at h = 1.3 dp plus the wall_beta_max = 1.5 wall error (see
+    # test_validation_channel), about 6 % in all.
+    st, dp, depth, _ = _yield_run(0.8)
+    us = surface_speed(st)
+    ref = exact.capped_film_surface_speed(depth, Y_SLOPE, TAU_Y, K, N, Y_MU_REG, RHO)
+    fl = st.pa.kind == 0
+    z = st.pa.z[fl]
+    tau_bed = float(stress_norm(st.pa)[fl][z < dp].mean())
+    bed_exact = RHO * G_EARTH * math.sin(math.radians(Y_SLOPE)) * (depth - 0.5 * dp)
+    print(f"G_s = 0.8: surface speed {us:.4e} m/s, capped exact {ref:.4e} m/s, "
+          f"rel {us / ref - 1:+.4f}; bed-row |tau| {tau_bed:.1f} Pa (exact {bed_exact:.1f})")
+    assert abs(us / ref - 1.0) < 0.10
+    # yielded at the bed: the first row's exact stress is 69.5 Pa, 20 % above tau_y
+    assert tau_bed > TAU_Y
