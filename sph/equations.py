@@ -43,7 +43,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
                   nbr, nn, h, dp, periodic, lx, gx, gz, beta_max,
                   ph_tau_y, ph_k, ph_n, ph_mu_reg,
                   txx, txz, tzz, gdot, mu, cx, cz, gcx, gcz, divr, wall_s,
-                  qxx, qxz, qzx, qzz, fluid_rows):
+                  qxx, qxz, qzx, qzz, bnorm, bn_lo, bn_hi, fluid_rows):
     """Pass A (see module docstring). Writes the arrays after ``ph_mu_reg``;
     ``q = mu G^T`` is the transpose part of the stress (``tau = mu G + q``). With
     ``fluid_rows`` false only the wall rows are computed (inviscid runs without
@@ -68,6 +68,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
                 sw += wij
                 sp += (p[j] + rho[j] * (gx * dx + gz * dz)) * wij
             p[i] = sp / sw if sw > 0.0 else 0.0
+            bnorm[i] = 1.0
             continue
         if kind[i] != KIND_FLUID or not fluid_rows:
             continue
@@ -84,6 +85,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
         dv = 0.0
         wall_r2 = 1e300
         wall_d = 1e300
+        btr = 0.0
         for k in range(nn[i]):
             j = nbr[i, k]
             dx = min_image(xi - x[j], periodic, lx)
@@ -116,6 +118,16 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
             gcxi += vj * gwx
             gczi += vj * gwz
             dv -= vj * f * r2
+            btr -= vj * f * r2
+        # lattice normalisation: the gradient of a linear field reads tr(B)/2 of its
+        # value (B = sum_j V_j (r_j - r_i) (x) grad W_ij); clipped so that the kernel
+        # truncation at a free surface is not 'corrected'
+        bn = min(max(0.5 * btr, bn_lo), bn_hi)
+        bnorm[i] = bn
+        g00 /= bn
+        g01 /= bn
+        g10 /= bn
+        g11 /= bn
         sxx = 2.0 * g00
         szz = 2.0 * g11
         sxz = g01 + g10
@@ -142,14 +154,21 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
 @kernel(parallel=True)
 def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nbr, nn,
                h, dp, periodic, lx, gx, gz, c0, gamma, delta, alpha, visc_explicit,
-               morris, beta_max, ph_rho0, mu, sxx, sxz, szx, szz, cx, cz, ax, az, drho):
+               morris, beta_max, ph_rho0, ph_tau_y, ph_k, ph_n, ph_mu_reg, mu, bnorm,
+               sxx, sxz, szx, szz, cx, cz, ax, az, drho):
     """Pass B (see module docstring). Writes ``ax, az, drho`` of fluid rows.
 
     ``s`` is the per-particle tensor whose divergence is taken in stress form: the
     whole stress ``tau`` (operator ``stress``), or only its transpose part
     ``mu G^T`` when ``morris`` adds the ``div(mu grad v)`` part as the compact Morris
-    operator ``sum_j V_j (mu_i + mu_j)/rho_i (r_ij . grad W_ij)/(r_ij^2 + eta^2) v_ij``
-    (operator ``hybrid``; wall neighbours at the mirror velocity, ``mu_b = mu_i``).
+    operator ``sum_j V_j (mu_i + mu_j)/rho_i F_ij v_ij`` (operator ``hybrid``;
+    ``grad W_ij = F_ij r_ij`` is finite at ``r = 0``, so no ``eta^2`` is needed; wall
+    neighbours at the mirror velocity with ``mu_b = mu_i``).
+
+    The pressure, stress and Morris sums are divided by the pair mean of the lattice
+    factor ``b = tr(B)/2`` of pass A (1 for an exact kernel sum; 0.974 on a square
+    lattice at h = 1.3 dp), which makes them exact for linear (gradient) and quadratic
+    (Laplacian) fields on any lattice; the pair mean keeps momentum conserved.
     """
     r2max = 4.0 * h * h
     eta2 = 0.01 * h * h
@@ -169,6 +188,7 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
         rho0 = ph_rho0[phi]
         # c_i^2 = dp/drho of the Tait law at rho_i
         ci2 = c0 * c0 * (ri / rho0) ** (gamma - 1.0)
+        bi = bnorm[i]
         s00 = sxx[i]
         s01 = sxz[i]
         s10 = szx[i]
@@ -191,11 +211,13 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
             if kind[j] == KIND_FLUID:
                 rj = rho[j]
                 vj = mass[j] / rj
+                # symmetric pair normalisation keeps the pair forces equal and opposite
+                vn = vj * 2.0 / (bi + bnorm[j])
                 if visc_explicit:
-                    axi += vj * ((s00 + sxx[j]) * gwx + (s01 + sxz[j]) * gwz)
-                    azi += vj * ((s10 + szx[j]) * gwx + (s11 + szz[j]) * gwz)
+                    axi += vn * ((s00 + sxx[j]) * gwx + (s01 + sxz[j]) * gwz)
+                    azi += vn * ((s10 + szx[j]) * gwx + (s11 + szz[j]) * gwz)
                     if morris:
-                        mf = vj * (mi + mu[j]) * f * r2 / (r2 + eta2)
+                        mf = vn * (mi + mu[j]) * f
                         axi += mf * uij
                         azi += mf * wij
                 if delta > 0.0 and phase[j] == phi:
@@ -204,12 +226,18 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
             else:
                 rj = ri
                 vj = vb
+                vn = vb / bi
                 if visc_explicit and morris:
                     beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                    mf = vb * 2.0 * mi * beta * f * r2 / (r2 + eta2)
+                    # the ghost's viscosity is the fluid's at the wall surface, where the
+                    # pair's midpoint lies: mu(|v_i - v_w| / d_i) of i's own phase
+                    di = max(surface_distance(dx, dz, wnx[j], wnz[j], wd[j]), 0.5 * dp)
+                    gw = math.sqrt(uij * uij + wij * wij) / di
+                    mb = hb_viscosity(gw, ph_tau_y[phi], ph_k[phi], ph_n[phi], ph_mu_reg[phi])
+                    mf = vn * (mi + mb) * beta * f
                     axi += mf * uij
                     azi += mf * wij
-            pp = vj * (pi + p[j])
+            pp = vn * (pi + p[j])
             axi -= pp * gwx
             azi -= pp * gwz
             dri += ri * vj * (uij * gwx + wij * gwz)
@@ -222,8 +250,8 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
                     axi -= ri * rj * vj * pij * gwx
                     azi -= ri * rj * vj * pij * gwz
         if visc_explicit:
-            axi += s00 * cx[i] + s01 * cz[i]
-            azi += s10 * cx[i] + s11 * cz[i]
+            axi += (s00 * cx[i] + s01 * cz[i]) / bi
+            azi += (s10 * cx[i] + s11 * cz[i]) / bi
         ax[i] = axi / ri + gx
         az[i] = azi / ri + gz
         drho[i] = dri

@@ -150,6 +150,9 @@ class Stepper:
             raise ValueError(f"unknown viscous operator {num.viscous_operator!r}")
         self.morris = num.viscous_operator == "hybrid"
         self.fluid_rows = self.visc.needs_gradient or num.shifting.enabled
+        # lattice normalisation range (sph.equations); 1 = off
+        self.bn_lo, self.bn_hi = (0.97, 1.03) if num.lattice_normalisation else (1.0, 1.0)
+        pa.bnorm[:] = 1.0
         if num.integrator not in ("symplectic", "pec"):
             raise ValueError(f"unknown integrator {num.integrator!r}")
         self.t = float(t)
@@ -191,7 +194,7 @@ class Stepper:
                       ph.tau_y, ph.k, ph.n, ph.mu_reg,
                       pa.txx, pa.txz, pa.tzz, pa.gdot, pa.mu, pa.cx, pa.cz,
                       pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
-                      self.fluid_rows)
+                      pa.bnorm, self.bn_lo, self.bn_hi, self.fluid_rows)
         if self.morris:
             s = (pa.qxx, pa.qxz, pa.qzx, pa.qzz)
         else:
@@ -201,7 +204,8 @@ class Stepper:
                    g.periodic, g.lx, self.gx, self.gz, num.c0, num.gamma,
                    num.density_diffusion, num.artificial_viscosity,
                    self.visc.in_force_pass, self.morris, num.wall_beta_max, ph.rho0,
-                   pa.mu, *s, pa.cx, pa.cz, pa.ax, pa.az, pa.drho)
+                   ph.tau_y, ph.k, ph.n, ph.mu_reg, pa.mu, pa.bnorm, *s, pa.cx, pa.cz,
+                   pa.ax, pa.az, pa.drho)
         self._stats = dt_stats(n, pa.kind, pa.u, pa.w, pa.rho, pa.mu, pa.ax, pa.az,
                                pa.drho)
         t2 = time.perf_counter()
@@ -263,40 +267,45 @@ class Stepper:
 
     # -- guards ---------------------------------------------------------------
     def check_guards(self, dt) -> None:
-        """Raise `Unstable` if the state is no longer physical (see module docstring)."""
+        """Raise `Unstable` if the state is no longer physical (see module docstring).
+
+        Cheap whole-array reductions first (wall particles always pass them: they are
+        finite, at rest density and inside the box); only a failed reduction pays for
+        locating the particle.
+        """
         pa, num, d = self.pa, self.num, self.domain
-        fl = pa.kind == KIND_FLUID
-        if not fl.any():
-            return
+
+        def first(bad):
+            idx = np.flatnonzero(bad & (pa.kind == KIND_FLUID))
+            return (int(idx[0]), int(pa.pid[idx[0]])) if idx.size else (None, -1)
+
         for name in ("x", "z", "u", "w", "rho"):
             a = getattr(pa, name)
-            if not np.isfinite(a[fl].sum()):
-                bad = np.flatnonzero(fl & ~np.isfinite(a))
-                pid = int(pa.pid[bad[0]]) if bad.size else -1
+            if not np.isfinite(a.sum()):
+                _, pid = first(~np.isfinite(a))
                 raise Unstable("non-finite state", self.t, pid, f"{name} is NaN or inf")
-        rho = pa.rho[fl]
-        lo, hi = rho.min(), rho.max()
-        if lo < num.rho_min or hi > num.rho_max:
-            k = int(np.argmin(rho)) if lo < num.rho_min else int(np.argmax(rho))
-            pid = int(pa.pid[np.flatnonzero(fl)[k]])
-            raise Unstable("density out of range", self.t, pid,
-                           f"rho = {rho[k]:.6g} kg/m3 outside "
-                           f"[{num.rho_min:g}, {num.rho_max:g}]")
-        ws = pa.wall_s[fl]
-        k = int(np.argmin(ws))
-        if ws[k] < -0.5 * num.dp:
-            pid = int(pa.pid[np.flatnonzero(fl)[k]])
-            raise Unstable("particle through a wall", self.t, pid,
-                           f"{-ws[k] / num.dp:.2f} dp behind the wall surface")
-        x, z = pa.x[fl], pa.z[fl]
-        out = (z < d.zmin) | (z > d.zmax)
+        if pa.rho.min() < num.rho_min or pa.rho.max() > num.rho_max:
+            k, pid = first((pa.rho < num.rho_min) | (pa.rho > num.rho_max))
+            if k is not None:
+                raise Unstable("density out of range", self.t, pid,
+                               f"rho = {pa.rho[k]:.6g} kg/m3 outside "
+                               f"[{num.rho_min:g}, {num.rho_max:g}]")
+        if pa.wall_s.min() < -0.5 * num.dp:
+            k, pid = first(pa.wall_s < -0.5 * num.dp)
+            if k is not None:
+                raise Unstable("particle through a wall", self.t, pid,
+                               f"{-pa.wall_s[k] / num.dp:.2f} dp behind the wall surface")
+        out = pa.z.min() < d.zmin or pa.z.max() > d.zmax
         if not d.periodic_x:
-            out |= (x < d.xmin) | (x > d.xmax)
-        if out.any():
-            k = int(np.argmax(out))
-            pid = int(pa.pid[np.flatnonzero(fl)[k]])
-            raise Unstable("particle escaped the domain", self.t, pid,
-                           f"at (x, z) = ({x[k]:.4g}, {z[k]:.4g}) m")
+            out = out or pa.x.min() < d.xmin or pa.x.max() > d.xmax
+        if out:
+            bad = (pa.z < d.zmin) | (pa.z > d.zmax)
+            if not d.periodic_x:
+                bad |= (pa.x < d.xmin) | (pa.x > d.xmax)
+            k, pid = first(bad)
+            if k is not None:
+                raise Unstable("particle escaped the domain", self.t, pid,
+                               f"at (x, z) = ({pa.x[k]:.4g}, {pa.z[k]:.4g}) m")
 
     # -- reporting --------------------------------------------------------------
     @property

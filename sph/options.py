@@ -34,9 +34,10 @@ class Numerics:
     artificial_viscosity: float = 0.0
     viscosity: str = "explicit"
     viscous_operator: str = "hybrid"
+    lattice_normalisation: bool = True
     integrator: str = "symplectic"
     shifting: Shifting = Shifting()
-    wall_beta_max: float = 1.5
+    wall_beta_max: float = 2.0
     neighbour_skin: float = 0.2
     kappa: float = 1e-3
     dt_min: float = 1e-9

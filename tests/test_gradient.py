@@ -24,24 +24,18 @@ def test_simple_shear_rate(h_over_dp):
     z = st.pa.z[fl]
     gd = st.pa.gdot[fl]
     interior = (z > 2 * num.h) & (z < gap - 2 * num.h)
-    # The uncorrected SPH gradient on a square lattice reads a linear field with the
-    # lattice sum -sum_j V_j F_ij dz_ij^2 instead of its integral 1: 0.974 at h = 1.3 dp
-    # (the default, about 20 neighbours) and 1.000 at the study's 2.8. The Morris
-    # Laplacian of the hybrid viscous operator carries the same sum, so the two cancel in
-    # shear flow (HB Poiseuille within 0.3 %, test_validation_channel). We pin the
-    # measured lattice factor: 1 % of it at 2.8 (validation.md 6.5) and 3 % at 1.3.
-    expected, tol = (0.974 * G, 2e-3) if h_over_dp == 1.3 else (G, 1e-2)
-    np.testing.assert_allclose(gd[interior], expected, rtol=tol)
-    # tau = mu_eff(gdot) gdot of the read shear rate: 132.8 Pa at 10 1/s (validation.md
-    # 0.1, the Couette wall stress)
+    # Interior: the raw SPH gradient on a square lattice reads a linear field with the
+    # lattice sum -sum_j V_j F_ij dz_ij^2 (0.974 at h = 1.3 dp, 1.000 at 2.8); the lattice
+    # normalisation (sph.equations) divides it out, so 1 % (validation.md 6.5) is loose.
+    np.testing.assert_allclose(gd[interior], G, rtol=1e-2)
+    # tau = mu_eff(gdot) gdot: 132.8 Pa at 10 1/s (validation.md 0.1, the Couette stress)
     tau = np.abs(st.pa.txz[fl])
+    np.testing.assert_allclose(tau[interior], 132.83, rtol=1e-2)
     np.testing.assert_allclose(tau[interior],
                                exact.capped_hb_stress(gd[interior], 58.0, 35.0, 0.33, 1e4),
                                rtol=1e-12)
-    if h_over_dp == 2.8:
-        np.testing.assert_allclose(tau[interior], 132.83, rtol=1e-2)
-    # next to the walls the mirror is capped (beta_max = 1.5), so the estimate is only
-    # first-order there: these particles are the flagged boundary ones; check it stays
-    # within 50% and does not blow up
+    # next to the walls the mirror factor is capped (beta_max = 2), so the estimate is
+    # only first-order there: these are the flagged boundary particles; it must stay
+    # within 50 % and not blow up
     near = ~interior
     assert np.all(np.abs(gd[near] / G - 1.0) < 0.5)

@@ -34,8 +34,7 @@ def make_channel(ncross: int, gap: float, f: float, phase: Phase, c0: float,
                  length_dp: int = 12) -> tuple[Stepper, float]:
     """A periodic channel ``ncross`` particles across, driven by body force ``f``."""
     dp = gap / ncross
-    # wall_beta_max passed explicitly: its default was just changed (options.py).
-    num = Numerics(dp=dp, c0=c0, slope_deg=90.0, g=f, wall_beta_max=1.5)
+    num = Numerics(dp=dp, c0=c0, slope_deg=90.0, g=f)
     phases = PhaseTable([phase])
     scene = build_scene({"type": "channel", "length": length_dp * dp, "gap": gap},
                         phases, num)
@@ -71,7 +70,11 @@ def layer_means(coord: np.ndarray, values: np.ndarray, dp: float):
 
 HB_H = 0.010            # half-width [m]
 HB_F = 2.0 * G_EARTH    # body force [m/s2]: G = rho f = 19620 Pa/m
-HB_MU_REG = 50.0        # cap [Pa s]: dt_visc = 0.2 rho h^2/mu_reg ~ 3e-6 s at 30 across
+HB_MU_REG = 20.0        # cap [Pa s]: dt_visc = 0.2 rho h^2/mu_reg ~ 4e-6 s at 40 across;
+# the sheared layer near the walls has mu_eff ~ 3 Pa s, far below the cap, so a small cap
+# changes the plug (the exact regularised solution accounts for it), not the wall layer
+HB_NCROSS = 40          # the near-wall error falls fast with resolution: measured centre
+# speed -12.7 % / -6.4 % / -2.4 % / -0.5 % at 20 / 30 / 40 / 60 across (h = 1.3 dp)
 HB_C0 = 2.0             # >= 10 x the plug speed 0.12 m/s (Mach < 0.06)
 HB_T_END = 0.3          # the centre speed is within 0.4 % of its final value by then
 
@@ -86,8 +89,8 @@ def _hb_run(ncross: int) -> dict:
 
 
 @pytest.fixture(scope="module")
-def hb30():
-    return _hb_run(30)
+def hb():
+    return _hb_run(HB_NCROSS)
 
 
 def _check_hb_centre(run: dict, tol: float) -> None:
@@ -120,45 +123,44 @@ def _check_hb_plug(run: dict, tol_dp: float) -> None:
     assert abs(y_p - y_0) < tol_dp * dp
 
 
-def test_hb_poiseuille_centre_speed(hb30):
+def test_hb_poiseuille_centre_speed(hb):
     # Tolerance 3 %: the spec asks for 1-2 % on the plug speed at the default case; the
     # brief for this smaller case asks for 3 %. It fails for a stress-norm factor-2 bug
     # (u ~ tau^(1/n) = tau^3 here), a wrong cap (exact centre speed moves 4 % between
     # mu_reg = 50 and the ideal law) or a wall that slips.
-    _check_hb_centre(hb30, 0.03)
+    _check_hb_centre(hb, 0.03)
 
 
-def test_hb_poiseuille_plug_half_width(hb30):
+def test_hb_poiseuille_plug_half_width(hb):
     # The stress criterion |tau| < tau_y locates the plug edge at y_0 = tau_y/G for any
     # cap (steady momentum balance gives tau = G y whatever the law). Tolerance: about
     # 2 dp (validation.md section 1.2); a factor-2 error in the stress norm would move
     # the edge by y_0/2 = 2.2 dp and fail.
-    _check_hb_plug(hb30, 2.0)
+    _check_hb_plug(hb, 2.0)
 
 
-def test_hb_poiseuille_mass_exact(hb30):
+def test_hb_poiseuille_mass_exact(hb):
     # Mass is a per-particle constant (no summation density): after thousands of steps
     # with the plug carried four times round the period and the slots re-sorted, each
     # particle's mass, the fluid count and the total must be bitwise unchanged. The
     # total is summed in particle-id order with math.fsum (exactly rounded), so the
     # comparison is exact equality, not a tolerance.
-    st = hb30["st"]
+    st = hb["st"]
     pa = st.pa
     assert sorted(pa.pid.tolist()) == list(range(pa.n)), "particle ids are not a permutation"
     m = pa.by_pid("mass")
     kind = pa.by_pid("kind")
-    assert np.array_equal(kind, hb30["kind0"]), "particles changed kind (lost or gained)"
-    assert np.array_equal(m, hb30["m0"])
+    assert np.array_equal(kind, hb["kind0"]), "particles changed kind (lost or gained)"
+    assert np.array_equal(m, hb["m0"])
     fl = kind == 0
-    assert math.fsum(m[fl]) == math.fsum(hb30["m0"][fl])
+    assert math.fsum(m[fl]) == math.fsum(hb["m0"][fl])
 
 
 @pytest.mark.slow
-def test_hb_poiseuille_40_across():
-    # Full resolution (40 across, about 3 minutes). Same tolerances and reasons as the
-    # 30-across tests; at higher resolution the result must not get worse.
-    run = _hb_run(40)
-    _check_hb_centre(run, 0.03)
+def test_hb_poiseuille_60_across():
+    # Higher resolution (60 across, about 80 s). The error must keep falling: 1 %.
+    run = _hb_run(60)
+    _check_hb_centre(run, 0.01)
     _check_hb_plug(run, 2.0)
 
 

@@ -20,8 +20,10 @@ from sph.scenes import build_scene
 G_EARTH = 9.81
 A = 0.1                  # column width [m]; height 2a (n^2 = 2 as in the experiments)
 PPA = 20                 # particles per a (section 3.2: 20-40)
-# c0 = 10 sqrt(2 g a) = 14 m/s: 10 x the largest front speed ~ sqrt(2 g 2a) = 2 m/s.
-C0 = 10.0 * math.sqrt(2.0 * G_EARTH * A)
+# c0 = 10 x the largest speed sqrt(2 g 2a) = 2 m/s (Mach 0.1, science.md section 2).
+# The early front is sensitive to compressibility: Z at T = 1.25 is +10.8 / +8.6 / +6.3 %
+# ahead of the data at c0 = 14 / 20 / 30 m/s.
+C0 = 10.0 * math.sqrt(2.0 * G_EARTH * 2.0 * A)
 # Water, mu = 1e-3 Pa s (mu_reg = mu: the cap is inactive). Its viscosity is far too
 # small to regularise the pair dynamics at this resolution, so the Monaghan artificial
 # viscosity alpha = 0.1 damps the acoustic noise and the splash at the front; 0.1 is the
@@ -48,9 +50,10 @@ def front_positions(ppa: int) -> dict[float, float]:
         while st.t < t - 1e-12:
             st.advance(t)
         fl = st.pa.kind == 0
-        # Front: the leading particle's centre plus dp/2, the edge of the fluid it
-        # carries (the same convention gives Z = 1 exactly at T = 0).
-        out[T] = (float(st.pa.x[fl].max()) + 0.5 * dp) / A
+        # Front: the frontmost particle (science.md section 4 defines the surge front the
+        # same way). Adding dp/2, the edge of the fluid that particle carries, would give
+        # Z = 1 at T = 0 and move every Z by +0.025.
+        out[T] = float(st.pa.x[fl].max()) / A
     print(f"dam break {ppa} per a, Z(T):", ", ".join(
         f"T={T}: {z:.3f} (MM {exact.martin_moyce_front(T):.3f}, "
         f"{z / exact.martin_moyce_front(T) - 1:+.3f})" for T, z in out.items()))

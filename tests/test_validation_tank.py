@@ -39,7 +39,7 @@ def run_to(st: Stepper, t_end: float) -> None:
 
 @pytest.fixture(scope="module")
 def tank():
-    num = Numerics(dp=DP, c0=C0, wall_beta_max=1.5)
+    num = Numerics(dp=DP, c0=C0)
     phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, MU_REG)])
     scene = build_scene({"type": "still_tank", "width": WIDTH, "depth": DEPTH}, phases, num)
     st = Stepper(scene.particles, phases, num, scene.domain)

@@ -57,6 +57,7 @@ properties:
       artificial_viscosity: {type: number, minimum: 0, default: 0.0, description: "Monaghan alpha (0 in the study)"}
       viscosity: {enum: [explicit, none], default: explicit, description: "treatment of the viscous stress (none: inviscid, artificial viscosity only)"}
       viscous_operator: {enum: [hybrid, stress], default: hybrid, description: "stress: divergence of the whole stress tensor (the reference's path; lattice null modes); hybrid: compact Morris form for div(mu grad v) plus the stress form for div(mu grad v^T)"}
+      lattice_normalisation: {type: boolean, default: true, description: "divide the pressure, stress and viscous sums by the particle's kernel-sum factor tr(B)/2 (clipped to 0.9..1.1)"}
       integrator: {enum: [symplectic, pec], default: symplectic, description: "symplectic: two force evaluations per step; pec: one (PySPH's scheme)"}
       shifting:
         type: object
@@ -67,7 +68,7 @@ properties:
           coefficient: {type: number, maximum: 0, default: -10.0, description: "A of dr = A h |v| dt grad C"}
           surface_threshold: {type: number, minimum: 0, exclusiveMaximum: 2, default: 1.5, description: "free surface where div r is below this"}
           clamp: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.1, description: "largest shift per step and component, in dp"}
-      wall_beta_max: {type: number, minimum: 1, default: 1.5, description: "cap of the wall mirror factor beta = 1 + d_b/d_i (Morris 1997: 1.5)"}
+      wall_beta_max: {type: number, minimum: 1, default: 2.0, description: "cap of the wall mirror factor beta = 1 + d_b/d_i (2: the reference ghost v_b = -v_i wherever the distance ratio exceeds it)"}
       neighbour_skin: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "Verlet skin, in h"}
       kappa: {type: number, exclusiveMinimum: 0, default: 0.001, description: "density-rate factor of eq. A.1"}
       dt_min: {type: number, exclusiveMinimum: 0, default: 1.0e-9, description: "time-step floor [s]: below it the run fails"}
