@@ -31,10 +31,10 @@ G_EARTH = 9.81
 
 
 def make_channel(ncross: int, gap: float, f: float, phase: Phase, c0: float,
-                 length_dp: int = 12) -> tuple[Stepper, float]:
+                 length_dp: int = 12, h_over_dp: float = 1.3) -> tuple[Stepper, float]:
     """A periodic channel ``ncross`` particles across, driven by body force ``f``."""
     dp = gap / ncross
-    num = Numerics(dp=dp, c0=c0, slope_deg=90.0, g=f)
+    num = Numerics(dp=dp, c0=c0, slope_deg=90.0, g=f, h_over_dp=h_over_dp)
     phases = PhaseTable([phase])
     scene = build_scene({"type": "channel", "length": length_dp * dp, "gap": gap},
                         phases, num)
@@ -183,10 +183,11 @@ M_UMAX = M_F * M_L**2 / (8.0 * M_NU)
 M_TIMES = (0.0225, 0.045, 0.1125, 0.5)
 
 
-def _morris_errors(ncross: int) -> dict[float, float]:
+def _morris_errors(ncross: int, h_over_dp: float = 1.3) -> dict[float, float]:
     """L2 error / u_max against the series at each of `M_TIMES`."""
     mu = M_NU * M_RHO
-    st, _ = make_channel(ncross, M_L, M_F, Phase("water", M_RHO, 0.0, mu, 1.0, mu), M_C0)
+    st, _ = make_channel(ncross, M_L, M_F, Phase("water", M_RHO, 0.0, mu, 1.0, mu), M_C0,
+                         length_dp=int(12 * h_over_dp / 1.3), h_over_dp=h_over_dp)
     errors = {}
     for t in M_TIMES:
         run_to(st, t)
@@ -223,3 +224,11 @@ def test_morris_poiseuille_converges(morris10, morris20):
     t = M_TIMES[-1]
     print(f"steady L2/u_max: 10 across {morris10[t]:.4f}, 20 across {morris20[t]:.4f}")
     assert morris20[t] < 0.8 * morris10[t]
+
+
+def test_morris_poiseuille_at_the_studys_kernel_size():
+    # h = 2.8 dp (the study's value, about 100 neighbours, 6 wall layers) must work as
+    # well: the same 2 % of u_max at every time (validation.md section 1.5). Its kernel
+    # spans 5.6 dp, so it needs 40 across (measured 1.8 % steady; 4.4 % at 20 across).
+    errors = _morris_errors(40, h_over_dp=2.8)
+    assert max(errors.values()) < 0.02, errors
