@@ -18,7 +18,8 @@ Pass B, `force_pass`
     * gravity ``(g sin(theta), -g cos(theta))``;
     * continuity ``rho_i sum_j V_j (v_i - v_j) . grad W_ij`` (walls at their own velocity)
       with Fourtakas density diffusion between same-phase fluid pairs,
-      ``-2 delta h c0 sum_j (rho_j - rho_i - rho^H_ji) (r_ij . grad W_ij)/(r_ij^2 + eta^2) V_j``.
+      ``-2 delta h c0 sum_j (rho_j - rho_i - rho^H_ji) (r_ij . grad W_ij)/r_ij^2 V_j`` (the
+      ratio is the kernel factor ``F_ij``, finite at ``r = 0``: no ``eta^2`` needed).
       The hydrostatic part ``rho^H_ji = rho_i g . (r_j - r_i) / c_i^2`` (``c_i^2 =
       dp/drho`` of the Tait law at ``rho_i``) uses the *full* gravity vector, so it is
       right in the tilted frame; the reference used ``g_z`` alone.
@@ -39,11 +40,11 @@ from .walls import mirror_beta, surface_distance
 
 
 @kernel(parallel=True)
-def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
+def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
                   nbr, nn, h, dp, periodic, lx, gx, gz, beta_max,
                   ph_tau_y, ph_k, ph_n, ph_mu_reg,
                   txx, txz, tzz, gdot, mu, cx, cz, gcx, gcz, divr, wall_s,
-                  qxx, qxz, qzx, qzz, bnorm, bn_lo, bn_hi, fluid_rows):
+                  qxx, qxz, qzx, qzz, binv, bn_lo, bn_hi, fluid_rows):
     """Pass A (see module docstring). Writes the arrays after ``ph_mu_reg``;
     ``q = mu G^T`` is the transpose part of the stress (``tau = mu G + q``). With
     ``fluid_rows`` false only the wall rows are computed (inviscid runs without
@@ -68,7 +69,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
                 sw += wij
                 sp += (p[j] + rho[j] * (gx * dx + gz * dz)) * wij
             p[i] = sp / sw if sw > 0.0 else 0.0
-            bnorm[i] = 1.0
+            binv[i] = 1.0
             continue
         if kind[i] != KIND_FLUID or not fluid_rows:
             continue
@@ -97,7 +98,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
             gwx = f * dx
             gwz = f * dz
             if kind[j] == KIND_FLUID:
-                vj = mass[j] / rho[j]
+                vj = vol[j]
                 du = u[j] - ui
                 dw = w[j] - wi
             else:
@@ -122,12 +123,12 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
         # lattice normalisation: the gradient of a linear field reads tr(B)/2 of its
         # value (B = sum_j V_j (r_j - r_i) (x) grad W_ij); clipped so that the kernel
         # truncation at a free surface is not 'corrected'
-        bn = min(max(0.5 * btr, bn_lo), bn_hi)
-        bnorm[i] = bn
-        g00 /= bn
-        g01 /= bn
-        g10 /= bn
-        g11 /= bn
+        ib = 1.0 / min(max(0.5 * btr, bn_lo), bn_hi)
+        binv[i] = ib
+        g00 *= ib
+        g01 *= ib
+        g10 *= ib
+        g11 *= ib
         sxx = 2.0 * g00
         szz = 2.0 * g11
         sxz = g01 + g10
@@ -152,9 +153,9 @@ def gradient_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd,
 
 
 @kernel(parallel=True)
-def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nbr, nn,
+def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr, nn,
                h, dp, periodic, lx, gx, gz, c0, gamma, delta, alpha, visc_explicit,
-               morris, beta_max, ph_rho0, ph_tau_y, ph_k, ph_n, ph_mu_reg, mu, bnorm,
+               morris, beta_max, ph_rho0, ph_tau_y, ph_k, ph_n, ph_mu_reg, mu, binv,
                sxx, sxz, szx, szz, cx, cz, ax, az, drho):
     """Pass B (see module docstring). Writes ``ax, az, drho`` of fluid rows.
 
@@ -165,10 +166,11 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
     ``grad W_ij = F_ij r_ij`` is finite at ``r = 0``, so no ``eta^2`` is needed; wall
     neighbours at the mirror velocity with ``mu_b = mu_i``).
 
-    The pressure, stress and Morris sums are divided by the pair mean of the lattice
-    factor ``b = tr(B)/2`` of pass A (1 for an exact kernel sum; 0.974 on a square
-    lattice at h = 1.3 dp), which makes them exact for linear (gradient) and quadratic
-    (Laplacian) fields on any lattice; the pair mean keeps momentum conserved.
+    The pressure, stress and Morris sums are multiplied by the pair mean of ``1/b``,
+    ``b = tr(B)/2`` the lattice factor of pass A (``binv``; 1 for an exact kernel sum,
+    0.974 on a square lattice at h = 1.3 dp), which makes them exact for linear
+    (gradient) and quadratic (Laplacian) fields on a lattice; the pair mean keeps the
+    pair forces equal and opposite, so momentum is conserved.
     """
     r2max = 4.0 * h * h
     eta2 = 0.01 * h * h
@@ -187,8 +189,8 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
         phi = phase[i]
         rho0 = ph_rho0[phi]
         # c_i^2 = dp/drho of the Tait law at rho_i
-        ci2 = c0 * c0 * (ri / rho0) ** (gamma - 1.0)
-        bi = bnorm[i]
+        ici2 = 1.0 / (c0 * c0 * (ri / rho0) ** (gamma - 1.0))
+        bi = binv[i]
         s00 = sxx[i]
         s01 = sxz[i]
         s10 = szx[i]
@@ -210,9 +212,9 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
             wij = wi - w[j]
             if kind[j] == KIND_FLUID:
                 rj = rho[j]
-                vj = mass[j] / rj
+                vj = vol[j]
                 # symmetric pair normalisation keeps the pair forces equal and opposite
-                vn = vj * 2.0 / (bi + bnorm[j])
+                vn = vj * 0.5 * (bi + binv[j])
                 if visc_explicit:
                     axi += vn * ((s00 + sxx[j]) * gwx + (s01 + sxz[j]) * gwz)
                     azi += vn * ((s10 + szx[j]) * gwx + (s11 + szz[j]) * gwz)
@@ -221,12 +223,13 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
                         axi += mf * uij
                         azi += mf * wij
                 if delta > 0.0 and phase[j] == phi:
-                    rho_h = -ri * (gx * dx + gz * dz) / ci2
-                    dri -= ddt * (rj - ri - rho_h) * f * r2 / (r2 + eta2) * vj
+                    rho_h = -ri * (gx * dx + gz * dz) * ici2
+                    # (r_ij . grad W_ij)/r_ij^2 = F_ij exactly: no eta^2 needed
+                    dri -= ddt * (rj - ri - rho_h) * f * vj
             else:
                 rj = ri
                 vj = vb
-                vn = vb / bi
+                vn = vb * bi
                 if visc_explicit and morris:
                     beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
                     # the ghost's viscosity is the fluid's at the wall surface, where the
@@ -250,8 +253,8 @@ def force_pass(n_active, x, z, u, w, rho, p, mass, kind, phase, wnx, wnz, wd, nb
                     axi -= ri * rj * vj * pij * gwx
                     azi -= ri * rj * vj * pij * gwz
         if visc_explicit:
-            axi += (s00 * cx[i] + s01 * cz[i]) / bi
-            azi += (s10 * cx[i] + s11 * cz[i]) / bi
+            axi += (s00 * cx[i] + s01 * cz[i]) * bi
+            azi += (s10 * cx[i] + s11 * cz[i]) * bi
         ax[i] = axi / ri + gx
         az[i] = azi / ri + gz
         drho[i] = dri

@@ -57,6 +57,13 @@ def update_pressure(n, kind, rho, p, phase, ph_rho0, c0, gamma, rho_min, rho_max
 
 
 @kernel(parallel=True)
+def update_volume(n, kind, mass, rho, vol, wall_volume):
+    """Particle volumes ``m/rho`` (fluid) and ``dp^2`` (walls) for the pair passes."""
+    for i in prange(n):
+        vol[i] = mass[i] / rho[i] if kind[i] == KIND_FLUID else wall_volume
+
+
+@kernel(parallel=True)
 def predictor(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, rho_n,
               dt, ph_rho0, c0, gamma, rho_min, rho_max, periodic, xlo, lx):
     """Save the ``n`` level and advance fluid particles by half a step."""
@@ -140,7 +147,10 @@ class Stepper:
     """Advances a particle state in time; owns the neighbour list and the timers."""
 
     def __init__(self, pa: Particles, phases: PhaseTable, num: Numerics, domain: Domain,
-                 t: float = 0.0):
+                 t: float = 0.0, steps: int = 0, restored: bool = False):
+        """``restored``: ``pa`` comes from a checkpoint (slots in list order, ``xref``,
+        forces and rates of the last evaluation included), so the run continues exactly
+        as if it had not been interrupted."""
         self.pa = pa
         self.phases = phases
         self.num = num
@@ -152,11 +162,11 @@ class Stepper:
         self.fluid_rows = self.visc.needs_gradient or num.shifting.enabled
         # lattice normalisation range (sph.equations); 1 = off
         self.bn_lo, self.bn_hi = (0.97, 1.03) if num.lattice_normalisation else (1.0, 1.0)
-        pa.bnorm[:] = 1.0
+        pa.binv[:] = 1.0
         if num.integrator not in ("symplectic", "pec"):
             raise ValueError(f"unknown integrator {num.integrator!r}")
         self.t = float(t)
-        self.steps = 0
+        self.steps = int(steps)
         self.h = num.h
         self.gx, self.gz = num.gravity
         skin = num.neighbour_skin * self.h
@@ -174,7 +184,13 @@ class Stepper:
         self._rho0_ref = rho0_min
         update_pressure(pa.n, pa.kind, pa.rho, pa.p, pa.phase, phases.rho0, num.c0,
                         num.gamma, num.rho_min, num.rho_max)
-        self.evaluate()
+        if restored:
+            self.nl.restore(pa)
+            self._force_rebuild = False
+            self._stats = dt_stats(self.nl.n_active, pa.kind, pa.u, pa.w, pa.rho, pa.mu,
+                                   pa.ax, pa.az, pa.drho)
+        else:
+            self.evaluate()
         self.check_guards(dt=None)
 
     # -- forces ---------------------------------------------------------------
@@ -188,23 +204,24 @@ class Stepper:
         t1 = time.perf_counter()
         n = self.nl.n_active
         g = self.grid
-        gradient_pass(n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.mass, pa.kind, pa.phase,
+        update_volume(n, pa.kind, pa.mass, pa.rho, pa.vol, num.dp * num.dp)
+        gradient_pass(n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.vol, pa.kind, pa.phase,
                       pa.wnx, pa.wnz, pa.wd, self.nl.nbr, self.nl.nn, self.h, num.dp,
                       g.periodic, g.lx, self.gx, self.gz, num.wall_beta_max,
                       ph.tau_y, ph.k, ph.n, ph.mu_reg,
                       pa.txx, pa.txz, pa.tzz, pa.gdot, pa.mu, pa.cx, pa.cz,
                       pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
-                      pa.bnorm, self.bn_lo, self.bn_hi, self.fluid_rows)
+                      pa.binv, self.bn_lo, self.bn_hi, self.fluid_rows)
         if self.morris:
             s = (pa.qxx, pa.qxz, pa.qzx, pa.qzz)
         else:
             s = (pa.txx, pa.txz, pa.txz, pa.tzz)
-        force_pass(n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.mass, pa.kind, pa.phase,
+        force_pass(n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.vol, pa.kind, pa.phase,
                    pa.wnx, pa.wnz, pa.wd, self.nl.nbr, self.nl.nn, self.h, num.dp,
                    g.periodic, g.lx, self.gx, self.gz, num.c0, num.gamma,
                    num.density_diffusion, num.artificial_viscosity,
                    self.visc.in_force_pass, self.morris, num.wall_beta_max, ph.rho0,
-                   ph.tau_y, ph.k, ph.n, ph.mu_reg, pa.mu, pa.bnorm, *s, pa.cx, pa.cz,
+                   ph.tau_y, ph.k, ph.n, ph.mu_reg, pa.mu, pa.binv, *s, pa.cx, pa.cz,
                    pa.ax, pa.az, pa.drho)
         self._stats = dt_stats(n, pa.kind, pa.u, pa.w, pa.rho, pa.mu, pa.ax, pa.az,
                                pa.drho)

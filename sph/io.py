@@ -66,6 +66,8 @@ STATE_UNITS = {
     "rho_n": ("kg m-3", "density at the start of the step"),
     "kind": ("1", "particle kind"), "phase": ("1", "material phase index"),
     "pid": ("1", "particle id"),
+    "xref": ("m", "x when the neighbour list was built"),
+    "zref": ("m", "z when the neighbour list was built"),
 }
 
 
@@ -188,16 +190,22 @@ class FrameWriter:
 
 
 def write_state(path: str | Path, pa: Particles, t: float, steps: int, config: dict,
-                extra: dict | None = None) -> None:
-    """Write the full state (every particle, id order) atomically to ``path``."""
-    order = np.argsort(pa.pid)
+                extra: dict | None = None, slot_order: bool = False) -> None:
+    """Write the full state (every particle) atomically to ``path``.
+
+    In particle-id order, or with ``slot_order`` (checkpoints) in the solver's current
+    slot order together with the neighbour-list reference positions, which lets a
+    resumed run rebuild the very same neighbour list and repeat the numbers exactly.
+    """
+    order = np.arange(pa.n) if slot_order else np.argsort(pa.pid)
+    names = PERSISTENT_FLOAT + PERSISTENT_INT + (("xref", "zref") if slot_order else ())
     with atomic_path(path) as tmp:
         ds = netCDF4.Dataset(tmp, "w", format="NETCDF4")
         try:
             ds.setncatts({**global_attrs(config, "SPH restartable state"), "time": float(t),
                           "steps": int(steps), **(extra or {})})
             ds.createDimension("particle", pa.n)
-            for name in PERSISTENT_FLOAT + PERSISTENT_INT:
+            for name in names:
                 a = getattr(pa, name)[order]
                 v = ds.createVariable(name, a.dtype, ("particle",), zlib=True, complevel=1)
                 units, long_name = STATE_UNITS[name]
@@ -213,10 +221,13 @@ def write_state(path: str | Path, pa: Particles, t: float, steps: int, config: d
 def read_state(path: str | Path) -> tuple[Particles, float, int, dict]:
     """Read a state file: particles (slots in id order), time, steps, global attributes."""
     with netCDF4.Dataset(path) as ds:
-        arrays = {name: ds[name][:].data if np.ma.isMaskedArray(ds[name][:]) else ds[name][:]
-                  for name in PERSISTENT_FLOAT + PERSISTENT_INT}
+        ds.set_auto_mask(False)
+        arrays = {name: ds[name][:] for name in PERSISTENT_FLOAT + PERSISTENT_INT}
+        ref = {name: ds[name][:] for name in ("xref", "zref") if name in ds.variables}
         attrs = {k: ds.getncattr(k) for k in ds.ncattrs()}
     pa = Particles.from_arrays(**arrays)
+    for name, a in ref.items():
+        getattr(pa, name)[:] = a
     return pa, float(attrs["time"]), int(attrs["steps"]), attrs
 
 

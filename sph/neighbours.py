@@ -196,6 +196,26 @@ class NeighbourList:
         pa.zref[:] = pa.z
         self.builds += 1
 
+    def restore(self, pa) -> None:
+        """Rebuild the list exactly as it was built at ``(xref, zref)`` (a resumed run).
+
+        The slots must be in the order they had then (checkpoints keep it), so the stable
+        sort is the identity and every row lists the same neighbours in the same order.
+        """
+        g = self.grid
+        cell_keys(pa.xref, pa.zref, pa.kind, g.x0, g.z0, g.csx, g.csz, g.ncx, g.ncz, self.keys)
+        counting_sort(self.keys, g.ncells + 1, self.cell_start, self.perm)
+        if not np.array_equal(self.perm, np.arange(pa.n, dtype=self.perm.dtype)):
+            raise ValueError("checkpoint slots are not in neighbour-list order")
+        while True:
+            build_list(pa.xref, pa.zref, pa.kind, self.keys, self.cell_start, g.ncx, g.ncz,
+                       g.periodic, g.lx, self.radius, self.nbr, self.nn)
+            need = int(self.nn.max()) if self.nn.size else 0
+            if need <= self.nbr.shape[1]:
+                break
+            self.nbr = np.zeros((pa.n, int(need * 1.25) + 4), dtype=np.int32)
+        self.n_active = int(self.cell_start[g.ncells])
+
     def needs_rebuild(self, pa) -> bool:
         g = self.grid
         d2 = max_displacement2(pa.x, pa.z, pa.xref, pa.zref, pa.kind, g.periodic, g.lx)

@@ -71,17 +71,19 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
     ckpt_path = outdir / "checkpoint.nc"
 
     frames_done = 0
+    restored = False
     if resume and ckpt_path.exists():
         pa, t0, steps0, attrs = read_state(ckpt_path)
         frames_done = int(attrs["frames_written"])
+        restored = True
         scene = build_scene(config["scene"], run.phases, run.numerics)
         log.info("resuming from %s at t = %.6g s", ckpt_path, t0)
     else:
         scene = build_scene(config["scene"], run.phases, run.numerics)
         pa, t0, steps0 = scene.particles, 0.0, 0
     wall0 = time.perf_counter()
-    stepper = Stepper(pa, run.phases, run.numerics, scene.domain, t=t0)
-    stepper.steps = steps0
+    stepper = Stepper(pa, run.phases, run.numerics, scene.domain, t=t0, steps=steps0,
+                      restored=restored)
     compile_s = time.perf_counter() - wall0
     writer = FrameWriter(outdir / "frames.nc", stepper.pa, run.phases, config,
                          float(tcfg["segment_start"]),
@@ -112,7 +114,7 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
             if time.perf_counter() - last_ckpt >= float(tcfg["checkpoint_interval"]):
                 writer.sync()
                 write_state(ckpt_path, stepper.pa, stepper.t, stepper.steps, config,
-                            {"frames_written": writer.index})
+                            {"frames_written": writer.index}, slot_order=True)
                 last_ckpt = time.perf_counter()
     except Unstable as exc:
         failure = exc
