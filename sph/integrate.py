@@ -16,7 +16,9 @@ Guards run on the Python side after every step (NaN checks inside fastmath kerne
 unreliable): non-finite state, density outside ``[rho_min, rho_max]``, a particle more
 than ``dp/2`` behind a wall surface (through the wall), a particle outside the domain,
 and a time step below ``dt_min``. A tripped guard raises `Unstable`, naming the guard,
-the time and the particle id; the stepper keeps the state as it was then.
+the time and the particle id; the stepper keeps the state as it was then. (The wall
+distance comes from pass A, which an inviscid run without shifting skips: there the
+wall guard is off and only the domain box catches a particle that leaves.)
 """
 from __future__ import annotations
 

@@ -27,7 +27,6 @@ import numpy as np
 
 from . import __version__
 from .particles import (
-    KIND_FLUID,
     KIND_NAMES,
     KIND_OUT,
     KIND_WALL,
@@ -230,6 +229,3 @@ def read_state(path: str | Path) -> tuple[Particles, float, int, dict]:
         getattr(pa, name)[:] = a
     return pa, float(attrs["time"]), int(attrs["steps"]), attrs
 
-
-__all__ = ["FrameWriter", "write_state", "read_state", "write_json", "atomic_path",
-           "code_version", "KIND_FLUID"]
