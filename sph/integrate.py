@@ -31,7 +31,8 @@ from numba import prange
 from ._jit import kernel
 from .eos import tait_pressure
 from .equations import force_pass, gradient_pass
-from .neighbours import Grid, NeighbourList
+from .kernels import wendland_f
+from .neighbours import Grid, NeighbourList, min_image
 from .options import Domain, Numerics
 from .particles import KIND_FLUID, KIND_OUT, Particles, PhaseTable
 from .shifting import shift_displacement
@@ -95,7 +96,7 @@ def predictor(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, 
 @kernel(parallel=True)
 def corrector(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, rho_n,
               dt, ph_rho0, c0, gamma, rho_min, rho_max, periodic, xlo, lx,
-              shift_on, coef, tfs, clamp, h, dp, gcx, gcz, divr, outflow_x):
+              shift_on, coef, tfs, clamp, h, dp, gcx, gcz, divr, outflow_x, shx, shz):
     """Complete the step from the ``n`` level; returns how many particles left."""
     n_out = 0
     for i in prange(n):
@@ -111,6 +112,8 @@ def corrector(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, 
             speed = math.sqrt(un * un + wn * wn)
             sx, sz = shift_displacement(gcx[i], gcz[i], divr[i], speed, dt, h, dp,
                                         coef, tfs, clamp)
+        shx[i] = sx
+        shz[i] = sz
         xi = x0[i] + 0.5 * dt * (u0[i] + un) + sx
         if periodic:
             if xi >= xlo + lx:
@@ -126,6 +129,44 @@ def corrector(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, 
             kind[i] = KIND_OUT
             n_out += 1
     return n_out
+
+
+@kernel(parallel=True)
+def shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, h, periodic, lx, out):
+    """Density change of a shift treated as a displacement in the continuity equation,
+    ``rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (walls do not shift)."""
+    r2max = 4.0 * h * h
+    for i in prange(n):
+        if kind[i] != KIND_FLUID:
+            out[i] = 0.0
+            continue
+        acc = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            dx = min_image(x[i] - x[j], periodic, lx)
+            dz = z[i] - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2max:
+                continue
+            f = wendland_f(math.sqrt(r2), h)
+            if kind[j] == KIND_FLUID:
+                ddx = sx[i] - sx[j]
+                ddz = sz[i] - sz[j]
+            elif kind[j] == KIND_OUT:
+                continue
+            else:
+                ddx = sx[i]
+                ddz = sz[i]
+            acc += vol[j] * f * (ddx * dx + ddz * dz)
+        out[i] = rho[i] * acc
+
+
+@kernel(parallel=True)
+def apply_shift_density(n, kind, rho, drs, p, phase, ph_rho0, c0, gamma, rho_min, rho_max):
+    for i in prange(n):
+        if kind[i] == KIND_FLUID:
+            rho[i] += drs[i]
+            p[i] = tait_pressure(rho[i], ph_rho0[phase[i]], c0, gamma, rho_min, rho_max)
 
 
 @kernel(parallel=True)
@@ -273,7 +314,17 @@ class Stepper:
                           ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
                           d.periodic_x, d.xmin, d.lx, s.enabled, s.coefficient,
                           s.surface_threshold, s.clamp, self.h, num.dp,
-                          pa.gcx, pa.gcz, pa.divr, d.outflow_x)
+                          pa.gcx, pa.gcz, pa.divr, d.outflow_x, pa.sx, pa.sz)
+        t1 = time.perf_counter()
+        self.timers["integration"] += t1 - t0
+        if s.enabled and s.consistent:
+            shift_density(self.nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.rho, pa.sx, pa.sz,
+                          self.nl.nbr, self.nl.nn, self.h, self.grid.periodic, self.grid.lx,
+                          pa.drho_shift)
+            apply_shift_density(self.nl.n_active, pa.kind, pa.rho, pa.drho_shift, pa.p,
+                                pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
+        t0 = time.perf_counter()
+        self.timers["pairs"] += t0 - t1
         self.visc.after_update(self, dt)
         self.timers["integration"] += time.perf_counter() - t0
         if n_out:

@@ -63,8 +63,8 @@ PERSISTENT_FLOAT = ("x", "z", "u", "w", "rho", "p", "mass", "wnx", "wnz", "wd",
                     "txx", "txz", "tzz", "gdot", "mu", "ax", "az", "drho",
                     "x0", "z0", "u0", "w0", "rho_n")
 PERSISTENT_INT = ("kind", "phase", "pid")
-WORK_FLOAT = ("binv", "vol", "qxx", "qxz", "qzx", "qzz", "cx", "cz", "gcx", "gcz", "divr",
-              "wall_s", "xref", "zref", "sx", "sz")
+WORK_FLOAT = ("drho_shift", "binv", "vol", "qxx", "qxz", "qzx", "qzz", "cx", "cz",
+              "gcx", "gcz", "divr", "wall_s", "xref", "zref", "sx", "sz")
 
 
 class Particles:

@@ -7,6 +7,14 @@ concentration gradients. Near the free surface, detected by the position diverge
 switched off below the threshold ``TFS`` (1.5) and scaled by ``(div r - TFS)/(2 - TFS)``
 above it. Each component is clamped to ``+- clamp * dp`` on *both* sides (the
 reference clamped only positive shifts). Applied in the corrector only.
+
+With ``consistent`` (default) the shift is also counted in the continuity equation,
+``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (one more neighbour pass per
+step, `sph.integrate.shift_density`), so the density follows the particles it moves.
+Without it particles pushed towards a free surface keep their density and a flowing
+layer swells: the HB film of the tests rose 0.035 dp per 0.6 s and its surface speed
+grew by 13 % in 3 s; with it the film's surface stays within 0.007 dp and its speed
+within 0.06 % between 1.2 and 2.4 s.
 """
 from ._jit import formula
 

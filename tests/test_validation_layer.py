@@ -140,25 +140,27 @@ def test_film_40_layers():
     check_film_plug_thickness(st, dp, 0.05)
 
 
-@pytest.mark.xfail(strict=True, reason="known defect: with shifting on, a flowing "
-                   "free-surface layer swells by about 0.03 dp per 0.6 s (shifting moves "
-                   "particles towards the surface without their density following); "
-                   "raising the surface threshold only slows it")
 def test_film_free_surface_steady():
-    # Section 6.2: "no secular change of free-surface height". The film is uniform and
-    # incompressible to O((u/c0)^2), so once it is flowing its surface must stay put;
-    # this run uses the default numerics (shifting on). Tolerance: 0.02 dp over the
-    # second half of the spin-up (0.6 to 1.2 s); the compressible settling is
-    # gH/c0^2 ~ 4e-3 of the depth spread over the first acoustic periods, and 0.02 dp
-    # of depth is already 0.2 % of u_s (u_s ~ h_0^4).
+    # Section 6.2: "no secular change of free-surface height", with the default numerics
+    # (shifting on). Shifting without its density change made this film swell steadily
+    # (+0.035 dp per 0.6 s, surface speed +13 % by 3 s); with the shift counted in the
+    # continuity equation (sph.integrate.shift_density) the layer compacts slightly
+    # while the lattice disorders during spin-up, then stays put: measured -0.007 dp and
+    # -0.06 % surface speed between 1.2 and 2.4 s. Tolerances: 0.02 dp of height (0.2 %
+    # of u_s, u_s ~ h_0^4) and 0.5 % of surface speed over that window, and the speed
+    # within 5 % of the capped solution as in the shifting-free test.
     st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True)
-    run_to(st, 0.5 * F_T_END)
-    z0 = surface_height(st, dp)
     run_to(st, F_T_END)
-    dz = surface_height(st, dp) - z0
-    print(f"free-surface height change {dz / dp:+.4f} dp between t = {0.5 * F_T_END} "
-          f"and {F_T_END} s (surface speed {surface_speed(st):.4f} m/s)")
+    z0, u0 = surface_height(st, dp), surface_speed(st)
+    run_to(st, 2.0 * F_T_END)
+    dz, u1 = surface_height(st, dp) - z0, surface_speed(st)
+    exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
+    print(f"shifting on: free-surface height change {dz / dp:+.4f} dp, surface speed "
+          f"{u0:.5f} -> {u1:.5f} m/s between t = {F_T_END} and {2 * F_T_END} s "
+          f"(exact {exact_us:.5f})")
     assert abs(dz) < 0.02 * dp
+    assert abs(u1 / u0 - 1.0) < 0.005
+    assert abs(u1 / exact_us - 1.0) < 0.05
 
 
 # --------------------------------------------------------------------------------------
