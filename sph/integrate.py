@@ -132,7 +132,8 @@ def corrector(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, 
 
 
 @kernel(parallel=True)
-def shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, h, periodic, lx, out):
+def shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, h, periodic, lx, divr, tfs,
+                  out):
     """Density change of a shift treated as a displacement in the continuity equation,
     ``rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (walls do not shift)."""
     r2max = 4.0 * h * h
@@ -158,7 +159,9 @@ def shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, h, periodic, lx, out
                 ddx = sx[i]
                 ddz = sz[i]
             acc += vol[j] * f * (ddx * dx + ddz * dz)
-        out[i] = rho[i] * acc
+        # free-surface particles (kernel truncated, not shifted themselves) keep their
+        # density, as their shift does: the same switch and ramp as the shift
+        out[i] = rho[i] * acc * min(max((divr[i] - tfs) / (2.0 - tfs), 0.0), 1.0)
 
 
 @kernel(parallel=True)
@@ -320,7 +323,7 @@ class Stepper:
         if s.enabled and s.consistent:
             shift_density(self.nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.rho, pa.sx, pa.sz,
                           self.nl.nbr, self.nl.nn, self.h, self.grid.periodic, self.grid.lx,
-                          pa.drho_shift)
+                          pa.divr, s.surface_threshold, pa.drho_shift)
             apply_shift_density(self.nl.n_active, pa.kind, pa.rho, pa.drho_shift, pa.p,
                                 pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
         t0 = time.perf_counter()
