@@ -13,8 +13,9 @@ With ``consistent`` (default) the shift is also counted in the continuity equati
 step, `sph.integrate.shift_density`), so the density follows the particles it moves.
 Without it particles pushed towards a free surface keep their density and a flowing
 layer swells: the HB film of the tests rose 0.035 dp per 0.6 s and its surface speed
-grew by 13 % in 3 s; with it the film's surface stays within 0.007 dp and its speed
-within 0.06 % between 1.2 and 2.4 s.
+grew by 13 % in 3 s; with it the film's surface stays within 0.012 dp and its speed
+within 0.2 % between 1.2 and 2.4 s. The density change takes the same free-surface
+switch and ramp as the shift, so surface particles (not shifted) keep their density.
 """
 from ._jit import formula
 

@@ -21,8 +21,9 @@ G_EARTH = 9.81
 A = 0.1                  # column width [m]; height 2a (n^2 = 2 as in the experiments)
 PPA = 20                 # particles per a (section 3.2: 20-40)
 # c0 = 10 x the largest speed sqrt(2 g 2a) = 2 m/s (Mach 0.1, science.md section 2).
-# The early front is sensitive to compressibility: Z at T = 1.25 is +10.8 / +8.6 / +6.3 %
-# ahead of the data at c0 = 14 / 20 / 30 m/s.
+# The early front is sensitive to compressibility: Z at T = 1.25 was +10.8 / +8.6 / +6.3 %
+# ahead of the data at c0 = 14 / 20 / 30 m/s (measured before shifting was made
+# consistent; now +7.9 % at 20 m/s).
 C0 = 10.0 * math.sqrt(2.0 * G_EARTH * 2.0 * A)
 # Water, mu = 1e-3 Pa s (mu_reg = mu: the cap is inactive). Its viscosity is far too
 # small to regularise the pair dynamics at this resolution, so the Monaghan artificial

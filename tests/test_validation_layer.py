@@ -145,8 +145,8 @@ def test_film_free_surface_steady():
     # (shifting on). Shifting without its density change made this film swell steadily
     # (+0.035 dp per 0.6 s, surface speed +13 % by 3 s); with the shift counted in the
     # continuity equation (sph.integrate.shift_density) the layer compacts slightly
-    # while the lattice disorders during spin-up, then stays put: measured -0.007 dp and
-    # -0.06 % surface speed between 1.2 and 2.4 s. Tolerances: 0.02 dp of height (0.2 %
+    # while the lattice disorders during spin-up, then stays put: measured -0.012 dp and
+    # +0.2 % surface speed between 1.2 and 2.4 s. Tolerances: 0.02 dp of height (0.2 %
     # of u_s, u_s ~ h_0^4) and 0.5 % of surface speed over that window, and the speed
     # within 5 % of the capped solution as in the shifting-free test.
     st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True)
