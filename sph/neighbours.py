@@ -184,14 +184,7 @@ class NeighbourList:
         counting_sort(self.keys, g.ncells + 1, self.cell_start, self.perm)
         pa.permute(self.perm)
         self._keys(pa)          # keys now ascend with the slot
-        while True:
-            build_list(pa.x, pa.z, pa.kind, self.keys, self.cell_start, g.ncx, g.ncz,
-                       g.periodic, g.lx, self.radius, self.nbr, self.nn)
-            need = int(self.nn.max()) if self.nn.size else 0
-            if need <= self.nbr.shape[1]:
-                break
-            self.nbr = np.zeros((pa.n, int(need * 1.25) + 4), dtype=np.int32)
-        self.n_active = int(self.cell_start[g.ncells])
+        self._fill(pa.x, pa.z, pa.kind)
         pa.xref[:] = pa.x
         pa.zref[:] = pa.z
         self.builds += 1
@@ -207,13 +200,19 @@ class NeighbourList:
         counting_sort(self.keys, g.ncells + 1, self.cell_start, self.perm)
         if not np.array_equal(self.perm, np.arange(pa.n, dtype=self.perm.dtype)):
             raise ValueError("checkpoint slots are not in neighbour-list order")
+        self._fill(pa.xref, pa.zref, pa.kind)
+
+    def _fill(self, x, z, kind) -> None:
+        """Fill the rows from positions ``x, z`` (slots sorted by ``keys``), widening
+        the rows when a particle has more neighbours than fit."""
+        g = self.grid
         while True:
-            build_list(pa.xref, pa.zref, pa.kind, self.keys, self.cell_start, g.ncx, g.ncz,
-                       g.periodic, g.lx, self.radius, self.nbr, self.nn)
+            build_list(x, z, kind, self.keys, self.cell_start, g.ncx, g.ncz, g.periodic,
+                       g.lx, self.radius, self.nbr, self.nn)
             need = int(self.nn.max()) if self.nn.size else 0
             if need <= self.nbr.shape[1]:
                 break
-            self.nbr = np.zeros((pa.n, int(need * 1.25) + 4), dtype=np.int32)
+            self.nbr = np.zeros((x.shape[0], int(need * 1.25) + 4), dtype=np.int32)
         self.n_active = int(self.cell_start[g.ncells])
 
     def needs_rebuild(self, pa) -> bool:
