@@ -17,7 +17,7 @@ class Shifting:
     coefficient: float = -10.0
     surface_threshold: float = 1.5
     clamp: float = 0.1
-    consistent: bool = True
+    consistent: bool = False
 
 
 @dataclass(frozen=True)

@@ -8,14 +8,15 @@ switched off below the threshold ``TFS`` (1.5) and scaled by ``(div r - TFS)/(2 
 above it. Each component is clamped to ``+- clamp * dp`` on *both* sides (the
 reference clamped only positive shifts). Applied in the corrector only.
 
-With ``consistent`` (default) the shift is also counted in the continuity equation,
-``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (one more neighbour pass per
-step, `sph.integrate.shift_density`), so the density follows the particles it moves.
-Without it particles pushed towards a free surface keep their density and a flowing
-layer swells: the HB film of the tests rose 0.035 dp per 0.6 s and its surface speed
-grew by 13 % in 3 s; with it the film's surface stays within 0.012 dp and its speed
-within 0.2 % between 1.2 and 2.4 s. The density change takes the same free-surface
-switch and ramp as the shift, so surface particles (not shifted) keep their density.
+With ``consistent`` (off by default) the shift is also counted in the continuity
+equation, ``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (one more
+neighbour pass per step, `sph.integrate.shift_density`), ramped by the same free-surface
+switch, so the density follows the particles it moves. Without it particles pushed
+towards a free surface keep their density and a flowing layer swells: the HB film of
+the tests rises 0.081 dp and its surface speed 2.6 % between 1.2 and 2.4 s; with it the
+surface stays within 0.012 dp and the speed within 0.2 %. Its cost is the density noise
+it adds: in a dam break the density-rate bound of eq. A.1 takes over (1.6-2.8x more
+steps), which is why it is off by default.
 """
 from ._jit import formula
 

@@ -29,10 +29,10 @@ LENGTH_DP = 12  # periodic length in dp: uniform along x, only > 3 neighbour cel
 
 
 def make_layer(depth: float, nz: int, slope_deg: float, mu_reg: float, c0: float,
-               shifting: bool = True) -> tuple[Stepper, float]:
+               shifting: bool = True, consistent: bool = False) -> tuple[Stepper, float]:
     dp = depth / nz
     num = Numerics(dp=dp, c0=c0, slope_deg=slope_deg,
-                   shifting=Shifting(enabled=shifting))
+                   shifting=Shifting(enabled=shifting, consistent=consistent))
     phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, mu_reg)])
     scene = build_scene({"type": "layer", "length": LENGTH_DP * dp, "depth": depth},
                         phases, num)
@@ -140,27 +140,44 @@ def test_film_40_layers():
     check_film_plug_thickness(st, dp, 0.05)
 
 
-def test_film_free_surface_steady():
-    # Section 6.2: "no secular change of free-surface height", with the default numerics
-    # (shifting on). Shifting without its density change made this film swell steadily
-    # (+0.035 dp per 0.6 s, surface speed +13 % by 3 s); with the shift counted in the
-    # continuity equation (sph.integrate.shift_density) the layer compacts slightly
-    # while the lattice disorders during spin-up, then stays put: measured -0.012 dp and
-    # +0.2 % surface speed between 1.2 and 2.4 s. Tolerances: 0.02 dp of height (0.2 %
-    # of u_s, u_s ~ h_0^4) and 0.5 % of surface speed over that window, and the speed
-    # within 5 % of the capped solution as in the shifting-free test.
-    st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True)
+def _film_surface_window(consistent: bool):
+    st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True,
+                        consistent=consistent)
     run_to(st, F_T_END)
     z0, u0 = surface_height(st, dp), surface_speed(st)
     run_to(st, 2.0 * F_T_END)
     dz, u1 = surface_height(st, dp) - z0, surface_speed(st)
+    print(f"shifting on (consistent={consistent}): free-surface height change "
+          f"{dz / dp:+.4f} dp, surface speed {u0:.5f} -> {u1:.5f} m/s between "
+          f"t = {F_T_END} and {2 * F_T_END} s")
+    return dz / dp, u0, u1
+
+
+def test_film_free_surface_steady_with_consistent_shifting():
+    # Section 6.2: "no secular change of free-surface height". Plain shifting moves
+    # particles towards the surface without their density following and the film swells
+    # (next test); with the shift counted in the continuity equation
+    # (numerics.shifting.consistent) the layer compacts slightly while the lattice
+    # disorders during spin-up, then stays put: measured -0.012 dp and +0.2 % surface
+    # speed between 1.2 and 2.4 s. Tolerances: 0.02 dp of height (0.2 % of u_s,
+    # u_s ~ h_0^4) and 0.5 % of surface speed over that window, and the speed within 5 %
+    # of the capped solution as in the shifting-free test.
+    dz, u0, u1 = _film_surface_window(consistent=True)
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
-    print(f"shifting on: free-surface height change {dz / dp:+.4f} dp, surface speed "
-          f"{u0:.5f} -> {u1:.5f} m/s between t = {F_T_END} and {2 * F_T_END} s "
-          f"(exact {exact_us:.5f})")
-    assert abs(dz) < 0.02 * dp
+    assert abs(dz) < 0.02
     assert abs(u1 / u0 - 1.0) < 0.005
     assert abs(u1 / exact_us - 1.0) < 0.05
+
+
+@pytest.mark.xfail(strict=True, reason="known defect of the default (plain) shifting: a "
+                   "flowing free-surface layer swells, +0.081 dp and +2.6 % surface speed "
+                   "between 1.2 and 2.4 s; numerics.shifting.consistent fixes it but "
+                   "costs 1.6-2.8x more steps in a dam break (density-rate bound), so it "
+                   "is off by default")
+def test_film_free_surface_steady_with_default_shifting():
+    dz, u0, u1 = _film_surface_window(consistent=False)
+    assert abs(dz) < 0.02
+    assert abs(u1 / u0 - 1.0) < 0.005
 
 
 # --------------------------------------------------------------------------------------

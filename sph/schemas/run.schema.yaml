@@ -67,7 +67,7 @@ properties:
           enabled: {type: boolean, default: true}
           coefficient: {type: number, maximum: 0, default: -10.0, description: "A of dr = A h |v| dt grad C"}
           surface_threshold: {type: number, minimum: 0, exclusiveMaximum: 2, default: 1.5, description: "free surface where div r is below this"}
-          consistent: {type: boolean, default: true, description: "count each shift in the continuity equation (density follows the particles; without it a flowing free surface swells)"}
+          consistent: {type: boolean, default: false, description: "count each shift in the continuity equation: density follows the particles and a flowing free surface no longer swells, at the cost of one more pass and, in violent flows, a smaller density-rate time step"}
           clamp: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.1, description: "largest shift per step and component, in dp"}
       wall_beta_max: {type: number, minimum: 1, default: 2.0, description: "cap of the wall mirror factor beta = 1 + d_b/d_i (2: the reference ghost v_b = -v_i wherever the distance ratio exceeds it)"}
       neighbour_skin: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "Verlet skin, in h"}
