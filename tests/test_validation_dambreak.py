@@ -79,8 +79,8 @@ def test_dambreak_front_martin_moyce(fronts, T):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="at 40 particles per a the early front runs "
-                   "+9.9 % (T = 1) and +10.8 % (T = 1.25) ahead of Martin & Moyce, within "
-                   "7.2 % from T = 1.5; the experiment's gate opening delays its early "
+                   "+9.7 % (T = 1) and +10.9 % (T = 1.25) ahead of Martin & Moyce, within "
+                   "7.8 % from T = 1.5; the experiment's gate opening delays its early "
                    "front (validation.md 3.2), and the excess grows with resolution")
 def test_dambreak_front_40_per_a():
     # 40 particles per a (section 3.2's upper resolution); same tolerance and reasons.
