@@ -74,7 +74,7 @@ HB_MU_REG = 20.0        # cap [Pa s]: dt_visc = 0.2 rho h^2/mu_reg ~ 4e-6 s at 4
 # the sheared layer near the walls has mu_eff ~ 3 Pa s, far below the cap, so a small cap
 # changes the plug (the exact regularised solution accounts for it), not the wall layer
 HB_NCROSS = 40          # the near-wall error falls fast with resolution: measured centre
-# speed -12.7 % / -6.4 % / -2.4 % / -0.5 % at 20 / 30 / 40 / 60 across (h = 1.3 dp)
+# speed -8.7 % / -4.5 % / -2.4 % / -0.5 % at 20 / 30 / 40 / 60 across (h = 1.3 dp)
 HB_C0 = 2.0             # >= 10 x the plug speed 0.12 m/s (Mach < 0.06)
 HB_T_END = 0.3          # the centre speed is within 0.4 % of its final value by then
 
