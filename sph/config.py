@@ -70,7 +70,7 @@ def _allowed(schema: dict) -> str:
     return " ".join(parts) or "see the schema"
 
 
-def _describe(err, root: dict) -> str:
+def _describe(err) -> str:
     path = ".".join(str(p) for p in err.absolute_path) or "(top level)"
     if err.validator == "additionalProperties":
         extra = sorted(set(err.instance) - set(err.schema.get("properties", {})))
@@ -92,14 +92,14 @@ def validate(raw: dict, source: str = "run file") -> dict:
     cfg = copy.deepcopy(raw)
     schema = load_schema()
     errors = sorted(_Validator(schema).iter_errors(cfg), key=lambda e: list(e.absolute_path))
-    problems = [_describe(e, cfg) for e in errors]
+    problems = [_describe(e) for e in errors]
     scene = cfg.get("scene")
     if not problems and isinstance(scene, dict):
         sub = dict(schema["$defs"][scene["type"]])
         errs = _Validator(sub).iter_errors(scene)
         for e in sorted(errs, key=lambda e: list(e.absolute_path)):
             e.path.appendleft("scene")
-            problems.append(_describe(e, cfg))
+            problems.append(_describe(e))
     if not problems:
         problems += _cross_checks(cfg)
     if problems:
@@ -124,8 +124,6 @@ def _cross_checks(cfg: dict) -> list[str]:
             out.append("key 'scene': the column must fit in the tank "
                        "(column_width <= tank_length, column_height <= tank_height)")
     t = cfg["time"]
-    if t["output_interval"] > t["t_end"] - t["segment_start"] and t["segment_start"] < t["t_end"]:
-        pass
     if t["segment_start"] > t["t_end"]:
         out.append(f"key 'time.segment_start': {t['segment_start']} is after "
                    f"time.t_end = {t['t_end']}")
