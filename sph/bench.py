@@ -8,8 +8,20 @@ Scenes (25 k particles each):
   physical viscosity, no density diffusion, no shifting, one force evaluation per
   step (``integrator: pec``);
 * ``hb-dambreak``: the same geometry with the full production step: regularised HB
-  stress (Carbopol), Fourtakas density diffusion, shifting, symplectic integrator (two
-  force evaluations, four neighbour passes per step).
+  stress (Carbopol), implicit viscosity, Fourtakas density diffusion, shifting,
+  symplectic integrator (two force evaluations, four neighbour passes per step, plus
+  the viscous solve).
+
+and, timing the viscous treatments against each other (`bench_film`):
+
+* ``film-cap``: the HB film of validation.md section 1.1 (theta = 24 deg, h = 40 mm, 20
+  particles across the depth, periodic) at the study's cap ``mu_reg = 1e4 Pa s``, c0 =
+  10 m/s, started from the exact capped profile. The implicit treatment runs 1 s of
+  simulated time. The explicit one needs 2 700 x more steps (viscous bound 1.4e-7 s
+  against the acoustic 5.2e-5 s), so it runs a window (0.01 s by default) and its wall
+  time per simulated second is that window's, scaled; the printed ratio is of wall
+  time per simulated second. Accuracy: both against each other at the end of the
+  window, and the implicit surface speed at 1 s against the exact one.
 
 Per scene it prints particles, steps, wall seconds, particle-steps per second, mean
 neighbours (within 2h), threads, the time split between neighbour search, pair kernels
@@ -23,10 +35,12 @@ import math
 import time
 
 import numba
+import numpy as np
 
+from . import exact
 from .integrate import Stepper
 from .options import Numerics, Shifting
-from .particles import Phase, PhaseTable
+from .particles import KIND_FLUID, Phase, PhaseTable
 from .scenes import build_scene
 
 _GEOMETRY = {"type": "dambreak", "column_width": 1.0, "column_height": 2.0,
@@ -41,9 +55,11 @@ SCENES = {
                       shifting=Shifting(enabled=False))),
     "hb-dambreak": dict(
         phases=[Phase("carbopol", 1000.0, 58.0, 35.0, 0.33, 10.0)],
-        numerics=dict(dp=0.01, c0=_C0, h_over_dp=1.3, viscosity="explicit",
+        numerics=dict(dp=0.01, c0=_C0, h_over_dp=1.3, viscosity="implicit",
                       density_diffusion=0.1, integrator="symplectic")),
 }
+FILM_SCENES = ("film-cap",)
+_FILM = dict(slope_deg=24.0, depth=0.040, nz=20, mu_reg=1e4, c0=10.0)
 
 
 def bench_scene(name: str, steps: int = 200, warmup: int = 20) -> dict:
@@ -75,9 +91,100 @@ def bench_scene(name: str, steps: int = 200, warmup: int = 20) -> dict:
     }
 
 
-def run_bench(scenes=None, steps: int = 200, as_json: bool = False) -> list[dict]:
+def _film_stepper(viscosity: str) -> Stepper:
+    f = _FILM
+    dp = f["depth"] / f["nz"]
+    num = Numerics(dp=dp, c0=f["c0"], slope_deg=f["slope_deg"], viscosity=viscosity)
+    carbopol = Phase("carbopol", 1000.0, 58.0, 35.0, 0.33, f["mu_reg"])
+    phases = PhaseTable([carbopol])
+    scene = build_scene({"type": "layer", "length": 12 * dp, "depth": f["depth"]},
+                        phases, num)
+    pa = scene.particles
+    fl = pa.kind == KIND_FLUID
+    pa.u[fl] = exact.capped_film_profile(np.clip(pa.z[fl], 0.0, f["depth"]), f["depth"],
+                                         f["slope_deg"], carbopol.tau_y, carbopol.k,
+                                         carbopol.n, f["mu_reg"], carbopol.rho0)
+    return Stepper(pa, phases, num, scene.domain)
+
+
+def _run_timed(st: Stepper, t_end: float) -> float:
+    for k in st.timers:
+        st.timers[k] = 0.0
+    t0 = time.perf_counter()
+    while st.t < t_end - 1e-12:
+        st.advance(t_end)
+    return time.perf_counter() - t0
+
+
+def _surface_speed(st: Stepper) -> float:
+    fl = st.pa.kind == KIND_FLUID
+    top = np.argsort(st.pa.z[fl])[-12:]
+    return float(st.pa.u[fl][top].mean())
+
+
+def bench_film(seconds: float = 1.0, explicit_window: float = 0.01) -> dict:
+    """Implicit against explicit viscosity on the ``film-cap`` scene (module docstring)."""
+    f = _FILM
+    ref = exact.capped_film_surface_speed(f["depth"], f["slope_deg"], 58.0, 35.0, 0.33,
+                                          f["mu_reg"], 1000.0)
+    # warm the kernels (compile excluded from the timings)
+    for v in ("explicit", "implicit"):
+        w = _film_stepper(v)
+        for _ in range(3):
+            w.advance()
+    ex = _film_stepper("explicit")
+    wall_ex = _run_timed(ex, explicit_window)
+    im = _film_stepper("implicit")
+    wall_window = _run_timed(im, explicit_window)
+    fl = ex.pa.by_pid("kind") == KIND_FLUID
+    du = float(np.abs(im.pa.by_pid("u") - ex.pa.by_pid("u"))[fl].max())
+    steps_window = im.steps
+    wall_im = wall_window + _run_timed(im, seconds)
+    stats = im.visc.stats()
+    per_s_ex = wall_ex / explicit_window
+    per_s_im = wall_im / (explicit_window + seconds)
+    return {
+        "code": "sph", "scene": "film-cap", "particles": im.pa.n,
+        "threads": numba.get_num_threads(), "mu_reg": f["mu_reg"],
+        "explicit": {"simulated_s": explicit_window, "steps": ex.steps, "wall_s": wall_ex,
+                     "dt_s": explicit_window / ex.steps, "wall_s_per_simulated_s": per_s_ex},
+        "implicit": {"simulated_s": explicit_window + seconds, "steps": im.steps, "wall_s": wall_im,
+                     "dt_s": (explicit_window + seconds) / im.steps,
+                     "wall_s_per_simulated_s": per_s_im,
+                     "iterations_mean": stats["iterations_mean"],
+                     "iterations_max": stats["iterations_max"],
+                     "iterations_histogram": stats["iterations_histogram"],
+                     "solve_time_fraction": im.timers["viscous solve"] / wall_im},
+        "speedup": per_s_ex / per_s_im,
+        "max_speed_difference_at_window_rel": du / ref,
+        "implicit_surface_speed_rel_error": _surface_speed(im) / ref - 1.0,
+        "steps_in_window": {"explicit": ex.steps, "implicit": steps_window},
+    }
+
+
+def run_bench(scenes=None, steps: int = 200, as_json: bool = False,
+              film_seconds: float = 1.0, explicit_window: float = 0.01) -> list[dict]:
     results = []
-    for name in scenes or SCENES:
+    for name in scenes or (*SCENES, *FILM_SCENES):
+        if name in FILM_SCENES:
+            r = bench_film(film_seconds, explicit_window)
+            results.append(r)
+            if as_json:
+                print(json.dumps(r), flush=True)
+                continue
+            e, i = r["explicit"], r["implicit"]
+            print(f"{name:>15}: {r['particles']} particles, mu_reg {r['mu_reg']:g} Pa s, "
+                  f"{r['threads']} threads | explicit: {e['steps']} steps of "
+                  f"{e['dt_s']:.2e} s over {e['simulated_s']:g} s, {e['wall_s']:.2f} s "
+                  f"({e['wall_s_per_simulated_s']:.0f} s per simulated s) | implicit: "
+                  f"{i['steps']} steps of {i['dt_s']:.2e} s over {i['simulated_s']:g} s, "
+                  f"{i['wall_s']:.2f} s, {i['iterations_mean']:.1f} CG iterations per "
+                  f"step (max {i['iterations_max']}), solve {i['solve_time_fraction']:.0%} "
+                  f"| implicit {r['speedup']:.0f}x faster | max |du| at the window "
+                  f"{r['max_speed_difference_at_window_rel']:.1e} u_s, implicit u_s at "
+                  f"{i['simulated_s']:g} s {r['implicit_surface_speed_rel_error']:+.2%} "
+                  f"from exact", flush=True)
+            continue
         r = bench_scene(name, steps=steps)
         results.append(r)
         if as_json:
@@ -89,5 +196,6 @@ def run_bench(scenes=None, steps: int = 200, as_json: bool = False) -> list[dict
                   f"{r['mean_neighbours']:.1f} neighbours, {r['threads']} threads, "
                   f"{r['bytes_per_particle']:.0f} B/particle | neighbours {f['neighbours']:.0%}, "
                   f"pairs {f['pairs']:.0%}, integration {f['integration']:.0%}, "
+                  f"viscous solve {f['viscous solve']:.0%}, "
                   f"other {f['other']:.0%}", flush=True)
     return results

@@ -32,16 +32,18 @@ def _cmd_run(args) -> int:
 def _cmd_bench(args) -> int:
     import numba
 
-    from .bench import SCENES, run_bench
+    from .bench import FILM_SCENES, SCENES, run_bench
     if args.threads:
         numba.set_num_threads(args.threads)
-    scenes = args.scene or list(SCENES)
+    known = [*SCENES, *FILM_SCENES]
+    scenes = args.scene or known
     for s in scenes:
-        if s not in SCENES:
-            print(f"sph bench: unknown scene {s!r}; allowed: {', '.join(SCENES)}",
+        if s not in known:
+            print(f"sph bench: unknown scene {s!r}; allowed: {', '.join(known)}",
                   file=sys.stderr)
             return EXIT_BAD_CONFIG
-    run_bench(scenes, steps=args.steps, as_json=args.json)
+    run_bench(scenes, steps=args.steps, as_json=args.json,
+              film_seconds=args.film_seconds, explicit_window=args.explicit_window)
     return 0
 
 
@@ -77,11 +79,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     b = sub.add_parser("bench", help="time the stepping loop on fixed scenes",
                        description="Time the stepping loop (compile excluded) on fixed "
-                       "25 k-particle scenes; see `sph.bench`.")
+                       "scenes: two 25 k-particle dam breaks, and the HB film at the "
+                       "study's cap with explicit against implicit viscosity; see "
+                       "`sph.bench`.")
     b.add_argument("--json", action="store_true", help="one JSON line per scene")
     b.add_argument("--scene", action="append", help="scene to run (repeatable; default all)")
     b.add_argument("--steps", type=int, default=200, help="timed steps per scene")
     b.add_argument("--threads", type=int, default=None, help="numba threads (default: all)")
+    b.add_argument("--film-seconds", type=float, default=1.0,
+                   help="film-cap: simulated seconds for the implicit run (default 1)")
+    b.add_argument("--explicit-window", type=float, default=0.01,
+                   help="film-cap: simulated seconds timed for the explicit run, scaled "
+                   "per simulated second (default 0.01)")
     b.set_defaults(func=_cmd_bench)
 
     i = sub.add_parser("info", help="versions and threading")

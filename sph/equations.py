@@ -4,7 +4,8 @@ Pass A, `gradient_pass`
     fluid rows: SPH velocity gradient ``G_i = sum_j V_j (v_j - v_i) (x) grad W_ij`` with
     the wall mirror of `sph.walls`, then ``gdot = G + G^T``, ``mu_eff`` of the particle's
     own phase (`sph.rheology`) and ``tau_i = mu_eff gdot``; the shifting sums
-    (`sph.shifting`); the wall vector ``c_i``; the distance to the nearest wall surface.
+    (`sph.shifting`); the wall vector ``c_i``; the distance to the nearest wall surface
+    and the wall ghosts' viscosity ``mu(|v_i - v_w| / d_i)`` there (``muw``).
     wall rows: the extrapolated wall pressure (`sph.walls`).
 Pass B, `force_pass`
     fluid rows only: acceleration and density rate,
@@ -12,8 +13,10 @@ Pass B, `force_pass`
     * pressure ``-sum_j V_j (p_i + p_j)/rho_i grad W_ij``;
     * stress divergence ``sum_j V_j (tau_i + tau_j)/rho_i . grad W_ij + tau_i . c_i/rho_i``
       (the reference's constitutive-equation path; each particle uses its own phase, so
-      two phases couple through the arithmetic sum ``tau_i + tau_j``), only when the
-      viscous stress is treated explicitly;
+      two phases couple through the arithmetic sum ``tau_i + tau_j``), or its ``hybrid``
+      form, only when the viscous stress is treated explicitly. Either is the exact
+      negative gradient of a quadratic form in the velocities (`sph.implicit` solves the
+      same operator implicitly);
     * optional Monaghan artificial viscosity ``alpha`` (0 in the study);
     * gravity ``(g sin(theta), -g cos(theta))``;
     * continuity ``rho_i sum_j V_j (v_i - v_j) . grad W_ij`` (walls at their own velocity)
@@ -44,7 +47,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
                   nbr, nn, h, dp, periodic, lx, gx, gz, beta_max,
                   ph_tau_y, ph_k, ph_n, ph_mu_reg,
                   txx, txz, tzz, gdot, mu, cx, cz, gcx, gcz, divr, wall_s,
-                  qxx, qxz, qzx, qzz, binv, bn_lo, bn_hi, fluid_rows):
+                  qxx, qxz, qzx, qzz, binv, muw, bn_lo, bn_hi, fluid_rows):
     """Pass A (see module docstring). Writes the arrays after ``ph_mu_reg``;
     ``q = mu G^T`` is the transpose part of the stress (``tau = mu G + q``). With
     ``fluid_rows`` false only the wall rows are computed (inviscid runs without
@@ -86,6 +89,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
         dv = 0.0
         wall_r2 = 1e300
         wall_d = 1e300
+        wall_j = -1
         btr = 0.0
         for k in range(nn[i]):
             j = nbr[i, k]
@@ -111,6 +115,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
                 ccz += onepb * vb * gwz
                 if r2 < wall_r2:
                     wall_r2 = r2
+                    wall_j = j
                     wall_d = surface_distance(dx, dz, wnx[j], wnz[j], wd[j])
             g00 += vj * du * gwx
             g01 += vj * du * gwz
@@ -150,12 +155,21 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
         gcz[i] = gczi
         divr[i] = dv
         wall_s[i] = wall_d
+        if wall_j >= 0:
+            # the ghosts' viscosity is the fluid's at the wall surface (where the wall
+            # pairs' midpoints lie), from the shear rate |v_i - v_w| / d_i
+            duw = ui - u[wall_j]
+            dww = wi - w[wall_j]
+            gw = math.sqrt(duw * duw + dww * dww) / max(wall_d, 0.5 * dp)
+            muw[i] = hb_viscosity(gw, ph_tau_y[ph], ph_k[ph], ph_n[ph], ph_mu_reg[ph])
+        else:
+            muw[i] = m
 
 
 @kernel(parallel=True)
 def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr, nn,
                h, dp, periodic, lx, gx, gz, c0, gamma, delta, alpha, visc_explicit,
-               morris, beta_max, ph_rho0, ph_tau_y, ph_k, ph_n, ph_mu_reg, mu, binv,
+               morris, beta_max, ph_rho0, mu, muw, binv,
                sxx, sxz, szx, szz, cx, cz, ax, az, drho):
     """Pass B (see module docstring). Writes ``ax, az, drho`` of fluid rows.
 
@@ -164,13 +178,17 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
     ``mu G^T`` when ``morris`` adds the ``div(mu grad v)`` part as the compact Morris
     operator ``sum_j V_j (mu_i + mu_j)/rho_i F_ij v_ij`` (operator ``hybrid``;
     ``grad W_ij = F_ij r_ij`` is finite at ``r = 0``, so no ``eta^2`` is needed; wall
-    neighbours at the mirror velocity with ``mu_b = mu_i``).
+    neighbours at the mirror velocity with the ghost viscosity ``muw_i`` of pass A).
 
-    The pressure, stress and Morris sums are multiplied by the pair mean of ``1/b``,
-    ``b = tr(B)/2`` the lattice factor of pass A (``binv``; 1 for an exact kernel sum,
-    0.974 on a square lattice at h = 1.3 dp), which makes them exact for linear
-    (gradient) and quadratic (Laplacian) fields on a lattice; the pair mean keeps the
-    pair forces equal and opposite, so momentum is conserved.
+    The pressure and Morris sums are multiplied by the pair mean of ``1/b``, ``b =
+    tr(B)/2`` the lattice factor of pass A (``binv``; 1 for an exact kernel sum, 0.974 on
+    a square lattice at h = 1.3 dp), which makes them exact for linear (gradient) and
+    quadratic (Laplacian) fields on a lattice; the pair mean keeps the pair forces equal
+    and opposite, so momentum is conserved. The stress sum weights each particle's own
+    tensor by its own factor, ``(s_i/b_i + s_j/b_j)`` (``s`` is built from the
+    normalised gradient, ``1/b`` is ``binv``), the exact adjoint of that gradient: the
+    viscous force is then minus the gradient of a quadratic form, so its implicit
+    counterpart is a symmetric system.
     """
     r2max = 4.0 * h * h
     eta2 = 0.01 * h * h
@@ -216,8 +234,9 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                 # symmetric pair normalisation keeps the pair forces equal and opposite
                 vn = vj * 0.5 * (bi + binv[j])
                 if visc_explicit:
-                    axi += vn * ((s00 + sxx[j]) * gwx + (s01 + sxz[j]) * gwz)
-                    azi += vn * ((s10 + szx[j]) * gwx + (s11 + szz[j]) * gwz)
+                    bj = binv[j]
+                    axi += vj * ((bi * s00 + bj * sxx[j]) * gwx + (bi * s01 + bj * sxz[j]) * gwz)
+                    azi += vj * ((bi * s10 + bj * szx[j]) * gwx + (bi * s11 + bj * szz[j]) * gwz)
                     if morris:
                         mf = vn * (mi + mu[j]) * f
                         axi += mf * uij
@@ -232,12 +251,7 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                 vn = vb * bi
                 if visc_explicit and morris:
                     beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                    # the ghost's viscosity is the fluid's at the wall surface, where the
-                    # pair's midpoint lies: mu(|v_i - v_w| / d_i) of i's own phase
-                    di = max(surface_distance(dx, dz, wnx[j], wnz[j], wd[j]), 0.5 * dp)
-                    gw = math.sqrt(uij * uij + wij * wij) / di
-                    mb = hb_viscosity(gw, ph_tau_y[phi], ph_k[phi], ph_n[phi], ph_mu_reg[phi])
-                    mf = vn * (mi + mb) * beta * f
+                    mf = vn * (mi + muw[i]) * beta * f
                     axi += mf * uij
                     azi += mf * wij
             pp = vn * (pi + p[j])

@@ -34,7 +34,7 @@ from .equations import force_pass, gradient_pass
 from .kernels import wendland_f
 from .neighbours import Grid, NeighbourList, min_image
 from .options import Domain, Numerics
-from .particles import KIND_FLUID, KIND_OUT, Particles, PhaseTable
+from .particles import KIND_FLUID, KIND_OUT, KIND_WALL, Particles, PhaseTable
 from .shifting import shift_displacement
 from .viscosity import make_viscosity
 
@@ -201,7 +201,9 @@ class Stepper:
         self.phases = phases
         self.num = num
         self.domain = domain
-        self.visc = make_viscosity(num.viscosity)
+        self.visc = make_viscosity(num.viscosity, num.implicit_tolerance,
+                                    num.implicit_max_iterations,
+                                    num.implicit_relative_tolerance)
         if num.viscous_operator not in ("hybrid", "stress"):
             raise ValueError(f"unknown viscous operator {num.viscous_operator!r}")
         self.morris = num.viscous_operator == "hybrid"
@@ -221,11 +223,14 @@ class Stepper:
                                   radius, periodic=domain.periodic_x)
         width = int(math.pi * (radius / num.dp) ** 2 * 1.3) + 8
         self.nl = NeighbourList(self.grid, pa.n, radius, skin, width)
-        self.timers = {"neighbours": 0.0, "pairs": 0.0, "integration": 0.0}
+        self.timers = {"neighbours": 0.0, "pairs": 0.0, "integration": 0.0,
+                       "viscous solve": 0.0}
         self.dt_active = dict.fromkeys(DT_LIMITS, 0)
         self.last_dt = 0.0
         self.dt_stable = 0.0
         self._force_rebuild = True
+        wall = pa.kind == KIND_WALL
+        self.moving_walls = bool(np.any(pa.u[wall] != 0.0) or np.any(pa.w[wall] != 0.0))
         rho0_min = float(phases.rho0.min())
         self._rho0_ref = rho0_min
         update_pressure(pa.n, pa.kind, pa.rho, pa.p, pa.phase, phases.rho0, num.c0,
@@ -257,7 +262,7 @@ class Stepper:
                       ph.tau_y, ph.k, ph.n, ph.mu_reg,
                       pa.txx, pa.txz, pa.tzz, pa.gdot, pa.mu, pa.cx, pa.cz,
                       pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
-                      pa.binv, self.bn_lo, self.bn_hi, self.fluid_rows)
+                      pa.binv, pa.muw, self.bn_lo, self.bn_hi, self.fluid_rows)
         if self.morris:
             s = (pa.qxx, pa.qxz, pa.qzx, pa.qzz)
         else:
@@ -267,7 +272,7 @@ class Stepper:
                    g.periodic, g.lx, self.gx, self.gz, num.c0, num.gamma,
                    num.density_diffusion, num.artificial_viscosity,
                    self.visc.in_force_pass, self.morris, num.wall_beta_max, ph.rho0,
-                   ph.tau_y, ph.k, ph.n, ph.mu_reg, pa.mu, pa.binv, *s, pa.cx, pa.cz,
+                   pa.mu, pa.muw, pa.binv, *s, pa.cx, pa.cz,
                    pa.ax, pa.az, pa.drho)
         self._stats = dt_stats(n, pa.kind, pa.u, pa.w, pa.rho, pa.mu, pa.ax, pa.az,
                                pa.drho)
@@ -304,6 +309,7 @@ class Stepper:
         dt = min(dt, t_target - self.t) if t_target - self.t > 1e-12 else dt
         d = self.domain
         t0 = time.perf_counter()
+        self.visc.before_predictor(self)
         predictor(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
                   pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
                   ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
@@ -311,6 +317,10 @@ class Stepper:
         self.timers["integration"] += time.perf_counter() - t0
         self.evaluate()
         t0 = time.perf_counter()
+        self.visc.before_corrector(self, dt)
+        t1 = time.perf_counter()
+        self.timers["viscous solve"] += t1 - t0
+        t0 = t1
         s = num.shifting
         n_out = corrector(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
                           pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
@@ -326,10 +336,7 @@ class Stepper:
                           pa.divr, s.surface_threshold, pa.drho_shift)
             apply_shift_density(self.nl.n_active, pa.kind, pa.rho, pa.drho_shift, pa.p,
                                 pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
-        t0 = time.perf_counter()
-        self.timers["pairs"] += t0 - t1
-        self.visc.after_update(self, dt)
-        self.timers["integration"] += time.perf_counter() - t0
+        self.timers["pairs"] += time.perf_counter() - t1
         if n_out:
             self._force_rebuild = True
         self.t += dt

@@ -60,6 +60,8 @@ STATE_UNITS = {
     "tzz": ("Pa", "viscous stress zz"), "gdot": ("s-1", "shear-rate norm"),
     "mu": ("Pa s", "effective viscosity"), "ax": ("m s-2", "acceleration along x"),
     "az": ("m s-2", "acceleration along z"), "drho": ("kg m-3 s-1", "density rate"),
+    "avx": ("m s-2", "implicit viscous acceleration of the last step along x"),
+    "avz": ("m s-2", "implicit viscous acceleration of the last step along z"),
     "x0": ("m", "x at the start of the step"), "z0": ("m", "z at the start of the step"),
     "u0": ("m s-1", "u at the start of the step"), "w0": ("m s-1", "w at the start of the step"),
     "rho_n": ("kg m-3", "density at the start of the step"),

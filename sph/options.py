@@ -33,7 +33,10 @@ class Numerics:
     rho_max: float = 3000.0
     density_diffusion: float = 0.1
     artificial_viscosity: float = 0.0
-    viscosity: str = "explicit"
+    viscosity: str = "implicit"
+    implicit_tolerance: float = 2e-7
+    implicit_relative_tolerance: float = 1e-3
+    implicit_max_iterations: int = 500
     viscous_operator: str = "hybrid"
     lattice_normalisation: bool = True
     integrator: str = "symplectic"

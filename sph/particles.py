@@ -61,9 +61,9 @@ class PhaseTable:
 # re-sorted. Work arrays recomputed at every force evaluation are not listed.
 PERSISTENT_FLOAT = ("x", "z", "u", "w", "rho", "p", "mass", "wnx", "wnz", "wd",
                     "txx", "txz", "tzz", "gdot", "mu", "ax", "az", "drho",
-                    "x0", "z0", "u0", "w0", "rho_n")
+                    "x0", "z0", "u0", "w0", "rho_n", "avx", "avz")
 PERSISTENT_INT = ("kind", "phase", "pid")
-WORK_FLOAT = ("drho_shift", "binv", "vol", "qxx", "qxz", "qzx", "qzz", "cx", "cz",
+WORK_FLOAT = ("drho_shift", "binv", "vol", "muw", "qxx", "qxz", "qzx", "qzz", "cx", "cz",
               "gcx", "gcz", "divr", "wall_s", "xref", "zref", "sx", "sz")
 
 

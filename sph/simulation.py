@@ -134,6 +134,8 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         "neighbour_builds": stepper.nl.builds,
         "timers_seconds": dict(stepper.timers),
         "particles_left_domain": stepper.n_out,
+        "viscous_treatment": stepper.visc.name,
+        "viscous_solver": stepper.visc.stats(),
     })
     if failure is None:
         record["status"] = "completed"

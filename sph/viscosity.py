@@ -1,14 +1,29 @@
 """Treatments of the viscous stress, behind one interface.
 
-A treatment decides (1) whether the force pass includes the stress divergence and
-(2) which bound it puts on the time step, and (3) may correct the velocities after the
-explicit update (`after_update`, a no-op here). `ExplicitViscosity` is the reference's
-choice: the divergence is part of the explicit acceleration and the step honours the
-viscous bound ``rho h^2 / mu`` of science.md eq. A.1. An implicit treatment (its own
-issue) plugs in by excluding the divergence from the force pass and solving for it in
-`after_update`; nothing else in the stepper changes.
+A treatment decides (1) whether the force pass includes the stress divergence, (2) which
+bound it puts on the time step, and (3) what happens around the velocity update: the
+stepper calls `before_predictor` just before the half-step predictor and
+`before_corrector` just before the corrector, which may add to the accelerations.
+
+* `ExplicitViscosity` is the reference's choice: the divergence is part of the explicit
+  acceleration and the step honours the viscous bound ``rho h^2 / mu`` of science.md
+  eq. A.1.
+* `ImplicitViscosity` takes one backward-Euler step of the same operator at the
+  corrector's state (`sph.implicit`): ``v* = v^n + dt a_exp^{n+1/2}``, then
+  ``(M + dt K) v^{n+1} = M v* + dt f_w``; its acceleration ``(v^{n+1} - v*)/dt`` is added
+  to the corrector's and kept (``avx, avz``) as a frozen forcing for the next
+  predictor. The time step is then bound only by the acoustic, force and density terms.
+  Steady states are exact: at ``v^{n+1} = v^n`` the step reduces to ``0 = a_exp +
+  a_visc`` whatever ``dt``.
+* `NoViscosity`: inviscid runs (artificial viscosity only).
 """
 from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .implicit import ViscousSolveFailed, ViscousSolver
 
 
 class ExplicitViscosity:
@@ -21,11 +36,17 @@ class ExplicitViscosity:
     def dt_bound(self, h: float, max_mu_over_rho: float) -> float:
         """Viscous bound of eq. A.1 (before the CFL factor) [s]."""
         if max_mu_over_rho <= 0.0:
-            return float("inf")
+            return math.inf
         return h * h / max_mu_over_rho
 
-    def after_update(self, stepper, dt: float) -> None:
-        """Nothing to do: the stress divergence was in the explicit acceleration."""
+    def before_predictor(self, stepper) -> None:
+        """Nothing to add: the accelerations are complete."""
+
+    def before_corrector(self, stepper, dt: float) -> None:
+        """Nothing to add: the accelerations are complete."""
+
+    def stats(self) -> dict:
+        return {}
 
 
 class NoViscosity(ExplicitViscosity):
@@ -36,16 +57,87 @@ class NoViscosity(ExplicitViscosity):
     needs_gradient = False
 
     def dt_bound(self, h: float, max_mu_over_rho: float) -> float:
-        return float("inf")
+        return math.inf
 
 
-TREATMENTS = {"explicit": ExplicitViscosity, "none": NoViscosity}
+class ImplicitViscosity(ExplicitViscosity):
+    """Backward-Euler viscous step solved by block-Jacobi PCG (see module docstring)."""
+
+    name = "implicit"
+    in_force_pass = False
+
+    def __init__(self, tolerance: float, max_iterations: int, rtol: float = 1e-3):
+        self.tolerance = tolerance
+        self.rtol = rtol
+        self.max_iterations = max_iterations
+        self.solver = None
+        self.solves = 0
+        self.iterations = 0
+        self.max_seen = 0
+        self.histogram = {}
+
+    def dt_bound(self, h: float, max_mu_over_rho: float) -> float:
+        return math.inf
+
+    def before_predictor(self, stepper) -> None:
+        """Symplectic: the evaluation at ``n`` has only the explicit forces, so add the
+        last solve's viscous acceleration (with ``pec`` the reused ones include it)."""
+        if stepper.num.integrator == "symplectic":
+            pa = stepper.pa
+            pa.ax += pa.avx
+            pa.az += pa.avz
+
+    def before_corrector(self, stepper, dt: float) -> None:
+        from .integrate import Unstable
+
+        pa = stepper.pa
+        if self.solver is None or self.solver.a["xu"].shape[0] != pa.n:
+            self.solver = ViscousSolver(pa.n, self.tolerance, self.max_iterations,
+                                        self.rtol)
+        vu = pa.u0 + dt * pa.ax
+        vw = pa.w0 + dt * pa.az
+        fluid = pa.kind == 0
+        m = pa.mass[fluid]
+        change = dt * math.sqrt(float(np.sum(m * (pa.ax[fluid]**2 + pa.az[fluid]**2)))
+                                / float(m.sum()))
+        try:
+            xu, xw = self.solver.solve(stepper, vu, vw, vu + dt * pa.avx,
+                                       vw + dt * pa.avz, dt, change)
+        except ViscousSolveFailed as e:
+            raise Unstable("viscous solver", stepper.t, -1, str(e)) from None
+        it = self.solver.last_iterations
+        self.solves += 1
+        self.iterations += it
+        self.max_seen = max(self.max_seen, it)
+        bucket = 1 << max(it - 1, 0).bit_length() if it else 0
+        self.histogram[bucket] = self.histogram.get(bucket, 0) + 1
+        pa.avx[:] = (xu - vu) / dt * fluid
+        pa.avz[:] = (xw - vw) / dt * fluid
+        pa.ax += pa.avx
+        pa.az += pa.avz
+
+    def stats(self) -> dict:
+        """Solver statistics for ``run.json`` and the benchmark."""
+        return {
+            "solves": self.solves,
+            "iterations_total": self.iterations,
+            "iterations_mean": self.iterations / self.solves if self.solves else 0.0,
+            "iterations_max": self.max_seen,
+            "iterations_histogram": {f"<={k}": v for k, v in sorted(self.histogram.items())},
+            "tolerance_m_per_s": self.tolerance,
+        }
 
 
-def make_viscosity(name: str):
-    """The viscosity treatment called ``name`` (see `TREATMENTS`)."""
-    try:
-        return TREATMENTS[name]()
-    except KeyError:
-        raise ValueError(f"unknown viscosity treatment {name!r}; "
-                         f"allowed: {', '.join(TREATMENTS)}") from None
+def make_viscosity(name: str, tolerance: float = 2e-7, max_iterations: int = 500,
+                   rtol: float = 1e-3):
+    """The viscosity treatment called ``name`` (``explicit``, ``implicit`` or ``none``);
+    the implicit one stops its solve at a velocity error of ``min(tolerance, rtol x the
+    step's velocity change)`` [m/s] (`sph.implicit`)."""
+    if name == "explicit":
+        return ExplicitViscosity()
+    if name == "none":
+        return NoViscosity()
+    if name == "implicit":
+        return ImplicitViscosity(tolerance, max_iterations, rtol)
+    raise ValueError(f"unknown viscosity treatment {name!r}; "
+                     "allowed: explicit, implicit, none")

@@ -54,13 +54,13 @@ def test_particle_through_wall(stepper):
     assert exc.value.particle == pid
 
 
-def _stiff(cfl):
+def _stiff(cfl, viscosity="explicit"):
     # Newtonian, mu = 200 Pa s: rho h^2/mu = 2.1e-4 s against h/c0 = 6.5e-4 s. The
     # density-rate bound of eq. A.1 would otherwise shrink dt as the blow-up starts and
     # hide it, so kappa is made ineffective here.
     cfg = tiny()
     cfg["phases"] = [{"name": "stiff", "tau_y": 0.0, "k": 200.0, "n": 1.0, "mu_reg": 200.0}]
-    cfg["numerics"].update(cfl=cfl, kappa=1e3)
+    cfg["numerics"].update(cfl=cfl, kappa=1e3, viscosity=viscosity)
     run = Run.from_config(validate(cfg))
     sc = build_scene(run.config["scene"], run.phases, run.numerics)
     return Stepper(sc.particles, run.phases, run.numerics, sc.domain)
@@ -75,6 +75,7 @@ def test_explicit_viscosity_above_its_bound_blows_up_and_is_caught():
     assert st.steps < 100                            # it fails fast, not by accident
     assert exc.value.guard in ("non-finite state", "density out of range",
                                "particle escaped the domain", "particle through a wall")
+    assert 0.0 < exc.value.time == st.t and exc.value.guard in str(exc.value)
 
 
 def test_explicit_viscosity_within_its_bound_is_stable():
@@ -84,3 +85,27 @@ def test_explicit_viscosity_within_its_bound_is_stable():
     assert st.dt_active["viscous"] == 500
     fl = st.pa.kind == KIND_FLUID
     assert np.abs(st.pa.u[fl]).max() < 0.1           # a slow viscous slump, no blow-up
+
+
+def test_implicit_viscosity_at_the_acoustic_step_is_stable_and_right():
+    # The same scene with the implicit treatment: its step is the acoustic one (no
+    # viscous bound), 3 x the explicit bound here and 3 x past where the explicit
+    # treatment blew up. After the 500 explicit steps' time the slump must agree with
+    # the stable explicit run: speeds within 5 % of the peak speed and positions within
+    # 0.05 dp (a first-order time error at 3 x the step, measured 1-2 %).
+    ref = _stiff(cfl=0.2)
+    for _ in range(500):
+        ref.advance()
+    st = _stiff(cfl=0.2, viscosity="implicit")
+    while st.t < ref.t - 1e-12:
+        st.advance(ref.t)
+    assert st.dt_active["acoustic"] > 0 and st.dt_active["viscous"] == 0
+    assert st.steps < 0.5 * ref.steps
+    fl = ref.pa.by_pid("kind") == KIND_FLUID
+    du = np.abs(st.pa.by_pid("u") - ref.pa.by_pid("u"))[fl].max()
+    dz = np.abs(st.pa.by_pid("z") - ref.pa.by_pid("z"))[fl].max()
+    peak = np.abs(ref.pa.by_pid("u")[fl]).max()
+    print(f"implicit vs explicit after {ref.t:.4f} s ({st.steps} vs {ref.steps} steps): "
+          f"max |du| {du / peak:.4f} of peak, max |dz| {dz / ref.num.dp:.4f} dp")
+    assert du < 0.05 * peak
+    assert dz < 0.05 * ref.num.dp

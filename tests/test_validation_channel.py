@@ -31,10 +31,12 @@ G_EARTH = 9.81
 
 
 def make_channel(ncross: int, gap: float, f: float, phase: Phase, c0: float,
-                 length_dp: int = 12, h_over_dp: float = 1.3) -> tuple[Stepper, float]:
+                 length_dp: int = 12, h_over_dp: float = 1.3,
+                 viscosity: str = "implicit", cfl: float = 0.2) -> tuple[Stepper, float]:
     """A periodic channel ``ncross`` particles across, driven by body force ``f``."""
     dp = gap / ncross
-    num = Numerics(dp=dp, c0=c0, slope_deg=90.0, g=f, h_over_dp=h_over_dp)
+    num = Numerics(dp=dp, c0=c0, slope_deg=90.0, g=f, h_over_dp=h_over_dp,
+                   viscosity=viscosity, cfl=cfl)
     phases = PhaseTable([phase])
     scene = build_scene({"type": "channel", "length": length_dp * dp, "gap": gap},
                         phases, num)
@@ -79,18 +81,20 @@ HB_C0 = 2.0             # >= 10 x the plug speed 0.12 m/s (Mach < 0.06)
 HB_T_END = 0.3          # the centre speed is within 0.4 % of its final value by then
 
 
-def _hb_run(ncross: int) -> dict:
+def _hb_run(ncross: int, viscosity: str = "implicit") -> dict:
     st, dp = make_channel(ncross, 2 * HB_H, HB_F,
-                          Phase("carbopol", RHO, TAU_Y, K, N, HB_MU_REG), HB_C0)
+                          Phase("carbopol", RHO, TAU_Y, K, N, HB_MU_REG), HB_C0,
+                          viscosity=viscosity)
     m0 = st.pa.by_pid("mass")
     kind0 = st.pa.by_pid("kind")
     run_to(st, HB_T_END)
     return {"st": st, "dp": dp, "ncross": ncross, "m0": m0, "kind0": kind0}
 
 
-@pytest.fixture(scope="module")
-def hb():
-    return _hb_run(HB_NCROSS)
+# Both viscous treatments must pass the same checks (the implicit one is the default).
+@pytest.fixture(scope="module", params=["implicit", "explicit"])
+def hb(request):
+    return _hb_run(HB_NCROSS, request.param)
 
 
 def _check_hb_centre(run: dict, tol: float) -> None:
@@ -184,11 +188,15 @@ M_UMAX = M_F * M_L**2 / (8.0 * M_NU)
 M_TIMES = (0.0225, 0.045, 0.1125, 0.5)
 
 
-def _morris_errors(ncross: int, h_over_dp: float = 1.3) -> dict[float, float]:
-    """L2 error / u_max against the series at each of `M_TIMES`."""
+def _morris_errors(ncross: int, h_over_dp: float = 1.3,
+                   viscosity: str = "explicit") -> dict[float, float]:
+    """L2 error / u_max against the series at each of `M_TIMES`. Explicit by default:
+    this is the test of the spatial operator (the implicit step's time error is tested
+    in test_implicit)."""
     mu = M_NU * M_RHO
     st, _ = make_channel(ncross, M_L, M_F, Phase("water", M_RHO, 0.0, mu, 1.0, mu), M_C0,
-                         length_dp=int(12 * h_over_dp / 1.3), h_over_dp=h_over_dp)
+                         length_dp=int(12 * h_over_dp / 1.3), h_over_dp=h_over_dp,
+                         viscosity=viscosity)
     errors = {}
     for t in M_TIMES:
         run_to(st, t)

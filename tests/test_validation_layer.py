@@ -29,9 +29,10 @@ LENGTH_DP = 12  # periodic length in dp: uniform along x, only > 3 neighbour cel
 
 
 def make_layer(depth: float, nz: int, slope_deg: float, mu_reg: float, c0: float,
-               shifting: bool = True, consistent: bool = False) -> tuple[Stepper, float]:
+               shifting: bool = True, consistent: bool = False,
+               viscosity: str = "implicit") -> tuple[Stepper, float]:
     dp = depth / nz
-    num = Numerics(dp=dp, c0=c0, slope_deg=slope_deg,
+    num = Numerics(dp=dp, c0=c0, slope_deg=slope_deg, viscosity=viscosity,
                    shifting=Shifting(enabled=shifting, consistent=consistent))
     phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, mu_reg)])
     scene = build_scene({"type": "layer", "length": LENGTH_DP * dp, "depth": depth},
@@ -76,17 +77,19 @@ F_MU_REG, F_C0 = 25.0, 10.0
 F_T_END = 1.2
 
 
-def film_run(nz: int):
+def film_run(nz: int, viscosity: str = "implicit"):
     """The film with the rheology isolated: shifting off (see the surface test)."""
     st, dp = make_layer(F_DEPTH, nz, F_SLOPE, F_MU_REG, F_C0,
-                        shifting=False)
+                        shifting=False, viscosity=viscosity)
     run_to(st, F_T_END)
     return st, dp
 
 
-@pytest.fixture(scope="module")
-def film():
-    return film_run(F_NZ)
+# Both viscous treatments must pass the same checks (the implicit one is the default;
+# this cap keeps the explicit one affordable).
+@pytest.fixture(scope="module", params=["implicit", "explicit"])
+def film(request):
+    return film_run(F_NZ, request.param)
 
 
 def check_film_surface_speed(st: Stepper, tol: float) -> None:
@@ -191,11 +194,11 @@ Y_T_SETTLE = 0.02  # creep spin-up time h^2/nu = 1.3e-3 s (G_s = 1.5), 4.7e-3 s 
 Y_T_END = 0.06
 
 
-def _yield_run(gs: float):
+def _yield_run(gs: float, viscosity: str = "implicit"):
     hs = exact.critical_depth(TAU_Y, Y_SLOPE, RHO)
     depth = hs / gs
     # c0 = 5 m/s >= 10 sqrt(g h cos theta) = 4.5 m/s for the deeper layer
-    st, dp = make_layer(depth, Y_NZ, Y_SLOPE, Y_MU_REG, 5.0)
+    st, dp = make_layer(depth, Y_NZ, Y_SLOPE, Y_MU_REG, 5.0, viscosity=viscosity)
     run_to(st, Y_T_SETTLE)
     vmax = 0.0
     while st.t < Y_T_END - 1e-12:
@@ -205,14 +208,15 @@ def _yield_run(gs: float):
     return st, dp, depth, vmax
 
 
-def test_static_layer_only_creeps():
+@pytest.mark.parametrize("viscosity", ["implicit", "explicit"])
+def test_static_layer_only_creeps(viscosity):
     # G_s = 1.5 (depth = h_s/1.5): the bed stress 38.7 Pa is below tau_y, so the ideal
     # law is static and the capped law creeps as a Newtonian fluid of viscosity mu_reg
     # (section 1.4; exact here because the bed stress is also below tau_c = 92 Pa).
     # Tolerance: max |v| at most 2 x creep after the spin-up (brief; the spatial error of
     # the viscous operator at 16 layers is ~5-8 %, so 2x leaves margin yet fails for any
     # real yielding: the G_s = 0.8 layer below moves at 3.5 x this creep speed).
-    st, _, depth, vmax = _yield_run(1.5)
+    st, _, depth, vmax = _yield_run(1.5, viscosity)
     creep = exact.creep_speed(depth, Y_SLOPE, Y_MU_REG, RHO)
     fl = st.pa.kind == 0
     tau_max = float(stress_norm(st.pa)[fl].max())
@@ -224,7 +228,8 @@ def test_static_layer_only_creeps():
     assert tau_max < TAU_Y
 
 
-def test_flowing_layer_moves_at_capped_speed():
+@pytest.mark.parametrize("viscosity", ["implicit", "explicit"])
+def test_flowing_layer_moves_at_capped_speed(viscosity):
     # G_s = 0.8 (depth = h_s/0.8): the bed stress 72.5 Pa exceeds tau_y, so the bed is
     # yielded by the stress criterion. With mu_reg = 100 Pa s the bed stress is still
     # below tau_c = 92 Pa, so the capped law's speed (7.83 mm/s) is its Newtonian creep;
@@ -232,7 +237,7 @@ def test_flowing_layer_moves_at_capped_speed():
     # (brief). The Newtonian operator error at 16 layers is a 3.7 % lattice deficit of
     # the Morris Laplacian at h = 1.3 dp plus the wall_beta_max = 1.5 wall error (see
     # test_validation_channel), about 6 % in all.
-    st, dp, depth, _ = _yield_run(0.8)
+    st, dp, depth, _ = _yield_run(0.8, viscosity)
     us = surface_speed(st)
     ref = exact.capped_film_surface_speed(depth, Y_SLOPE, TAU_Y, K, N, Y_MU_REG, RHO)
     fl = st.pa.kind == 0

@@ -37,9 +37,10 @@ def run_to(st: Stepper, t_end: float) -> None:
         st.advance(t_end)
 
 
-@pytest.fixture(scope="module")
-def tank():
-    num = Numerics(dp=DP, c0=C0)
+# Both viscous treatments must pass the same checks (the implicit one is the default).
+@pytest.fixture(scope="module", params=["implicit", "explicit"])
+def tank(request):
+    num = Numerics(dp=DP, c0=C0, viscosity=request.param)
     phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, MU_REG)])
     scene = build_scene({"type": "still_tank", "width": WIDTH, "depth": DEPTH}, phases, num)
     st = Stepper(scene.particles, phases, num, scene.domain)

@@ -55,9 +55,12 @@ properties:
       rho_max: {type: number, exclusiveMinimum: 0, default: 3000.0, description: "upper density guard [kg m-3]"}
       density_diffusion: {type: number, minimum: 0, maximum: 1, default: 0.1, description: "Fourtakas delta (0 switches it off)"}
       artificial_viscosity: {type: number, minimum: 0, default: 0.0, description: "Monaghan alpha (0 in the study)"}
-      viscosity: {enum: [explicit, none], default: explicit, description: "treatment of the viscous stress (none: inviscid, artificial viscosity only)"}
+      viscosity: {enum: [implicit, explicit, none], default: implicit, description: "treatment of the viscous stress. implicit: one backward-Euler solve per step (Picard-frozen viscosity, block-Jacobi conjugate gradients), no viscous bound on the time step; explicit: the reference's, with the bound rho h^2/mu of eq. A.1; none: inviscid, artificial viscosity only"}
+      implicit_tolerance: {type: number, exclusiveMinimum: 0, default: 2.0e-7, description: "implicit solve: mass-weighted RMS velocity error at which it stops [m s-1]; keep it below 1 % of the slowest speed that matters (2e-7 is 1 % of the creep of a 10 mm layer at 24 deg and mu_reg = 1e4 Pa s)"}
+      implicit_relative_tolerance: {type: number, exclusiveMinimum: 0, maximum: 1, default: 1.0e-3, description: "implicit solve: it also stops only below this fraction of the step's velocity change dt |a| (for slow flows, whose changes are below implicit_tolerance)"}
+      implicit_max_iterations: {type: integer, minimum: 1, default: 500, description: "implicit solve: iterations before the run fails with 'viscous solver'"}
       viscous_operator: {enum: [hybrid, stress], default: hybrid, description: "stress: divergence of the whole stress tensor (the reference's path; lattice null modes); hybrid: compact Morris form for div(mu grad v) plus the stress form for div(mu grad v^T)"}
-      lattice_normalisation: {type: boolean, default: true, description: "divide the pressure, stress and viscous sums by the particle's kernel-sum factor tr(B)/2 (clipped to 0.9..1.1)"}
+      lattice_normalisation: {type: boolean, default: true, description: "divide the pressure, stress and viscous sums by the particle's kernel-sum factor tr(B)/2 (clipped to 0.97..1.03)"}
       integrator: {enum: [symplectic, pec], default: symplectic, description: "symplectic: two force evaluations per step; pec: one (PySPH's scheme)"}
       shifting:
         type: object

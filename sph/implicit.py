@@ -1,0 +1,387 @@
+"""Backward-Euler viscous step: the kernels and the preconditioned conjugate gradients.
+
+The explicit viscous force of `sph.equations` (either operator) is, per particle,
+``m_i a_i = V_i acc_i(v)`` with ``acc_i`` linear in the fluid velocities plus an affine
+part from the wall velocities, and it is exactly ``-grad Psi(v)`` of a quadratic form
+(implicit-viscosity.md section 2.1):
+
+* the Morris part of ``hybrid`` is a weighted graph Laplacian, pair weight
+  ``-V_i V_j (1/b_i + 1/b_j)/2 (mu_i + mu_j) F_ij``, wall pairs on the diagonal;
+* the stress part (``mu G^T`` for ``hybrid``, ``mu (G + G^T)`` for ``stress``) uses the
+  divergence that is the exact adjoint of the normalised gradient, so with
+  ``G_i = (1/b_i) Ghat_i`` it is ``-grad`` of ``1/2 sum_i V_i mu_i G_i : G_i^T``
+  (resp. ``G_i : (G_i + G_i^T)``).
+
+Hence ``K = hess Psi`` is symmetric, and each step solves
+
+    (M + dt K) v = M v* + dt f_w
+
+with ``v*`` the velocity after the explicit forces, the viscosities ``mu_i`` (and the
+wall ghosts' ``muw_i``) frozen at the state of the force evaluation (one Picard
+iteration), positions, densities and the neighbour list frozen too. The matrix is never
+formed: a product is two gather passes over the list (`visc_gradient`, `visc_apply`).
+The preconditioner is the exact 2x2 diagonal block of ``M + dt K`` per particle
+(`visc_diagonal`), which equilibrates the 10^4 spread of ``mu``.
+
+Stopping test in velocity units: since ``M + dt K >= M``, the mass-weighted RMS error of
+the velocities is at most ``e = sqrt(sum_i |r_i|^2 / m_i / sum_i m_i)``; the solve stops
+at ``e <= min(tol, rtol dt |a_exp|)`` with ``tol`` in m/s and ``|a_exp|`` the
+mass-weighted RMS explicit acceleration (``dt |a_exp|`` is the velocity change of a step,
+which in a steady state the viscous increment cancels). The absolute part keeps the
+creep of unyielded material (1e-4 of the flow speed or less) resolved, which a
+tolerance relative to the flow speed (``|r| < 0.01 |b|``, as in graphics codes) would
+hide (implicit-viscosity.md section 2.3); the relative part keeps slow flows, whose
+step-to-step changes are far below ``tol``, from stopping before the first iteration.
+A floor of 1e-13 of the RMS velocity stops the iteration at round-off.
+
+Reductions are summed over fixed blocks of ``BLOCK`` slots, then in a fixed order, so
+the iterates, and the run, are bitwise the same for any number of threads.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import prange
+
+from ._jit import kernel
+from .kernels import wendland_f
+from .neighbours import min_image
+from .particles import KIND_FLUID, KIND_WALL
+from .walls import mirror_beta
+
+BLOCK = 256
+
+
+@kernel(parallel=True)
+def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, periodic,
+                  lx, beta_max, mu, binv, morris, t00, t01, t10, t11):
+    """Per fluid particle, the stress-like tensor ``T_i = (1/b_i) mu_i G_i^T`` (``hybrid``)
+    or ``(1/b_i) mu_i (G_i + G_i^T)`` (``stress``) of the velocity field ``(pu, pw)``;
+    wall slots hold the wall velocities (zero for the homogeneous product)."""
+    r2max = 4.0 * h * h
+    vb = dp * dp
+    for i in prange(n):
+        if kind[i] != KIND_FLUID:
+            continue
+        xi = x[i]
+        zi = z[i]
+        ui = pu[i]
+        wi = pw[i]
+        g00 = 0.0
+        g01 = 0.0
+        g10 = 0.0
+        g11 = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            dx = min_image(xi - x[j], periodic, lx)
+            dz = zi - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2max:
+                continue
+            f = wendland_f(math.sqrt(r2), h)
+            if kind[j] == KIND_FLUID:
+                vf = vol[j] * f
+                du = pu[j] - ui
+                dw = pw[j] - wi
+            else:
+                vf = vb * f * mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
+                du = pu[j] - ui
+                dw = pw[j] - wi
+            g00 += vf * du * dx
+            g01 += vf * du * dz
+            g10 += vf * dw * dx
+            g11 += vf * dw * dz
+        ib = binv[i]
+        c = ib * ib * mu[i]
+        if morris:
+            t00[i] = c * g00
+            t01[i] = c * g10
+            t10[i] = c * g01
+            t11[i] = c * g11
+        else:
+            t00[i] = 2.0 * c * g00
+            t01[i] = c * (g01 + g10)
+            t10[i] = t01[i]
+            t11[i] = 2.0 * c * g11
+
+
+@kernel(parallel=True)
+def visc_apply(n, x, z, pu, pw, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, periodic,
+               lx, beta_max, mu, muw, binv, morris, t00, t01, t10, t11, cx, cz, dt,
+               qu, qw):
+    """``q_i = m_i p_i - dt V_i acc_i(p)`` for fluid rows (0 elsewhere), where ``acc_i`` is
+    the viscous sum of `sph.equations.force_pass` (before the division by ``rho_i``)."""
+    r2max = 4.0 * h * h
+    vb = dp * dp
+    for i in prange(n):
+        if kind[i] != KIND_FLUID:
+            qu[i] = 0.0
+            qw[i] = 0.0
+            continue
+        xi = x[i]
+        zi = z[i]
+        ui = pu[i]
+        wi = pw[i]
+        mi = mu[i]
+        bi = binv[i]
+        s00 = t00[i]
+        s01 = t01[i]
+        s10 = t10[i]
+        s11 = t11[i]
+        axi = 0.0
+        azi = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            dx = min_image(xi - x[j], periodic, lx)
+            dz = zi - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2max:
+                continue
+            f = wendland_f(math.sqrt(r2), h)
+            gwx = f * dx
+            gwz = f * dz
+            if kind[j] == KIND_FLUID:
+                vj = vol[j]
+                axi += vj * ((s00 + t00[j]) * gwx + (s01 + t01[j]) * gwz)
+                azi += vj * ((s10 + t10[j]) * gwx + (s11 + t11[j]) * gwz)
+                if morris:
+                    mf = vj * 0.5 * (bi + binv[j]) * (mi + mu[j]) * f
+                    axi += mf * (ui - pu[j])
+                    azi += mf * (wi - pw[j])
+            elif morris:
+                beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
+                mf = vb * bi * (mi + muw[i]) * beta * f
+                axi += mf * (ui - pu[j])
+                azi += mf * (wi - pw[j])
+        axi += s00 * cx[i] + s01 * cz[i]
+        azi += s10 * cx[i] + s11 * cz[i]
+        vi = vol[i]
+        qu[i] = mass[i] * ui - dt * vi * axi
+        qw[i] = mass[i] * wi - dt * vi * azi
+
+
+@kernel(parallel=True)
+def visc_diagonal(n, x, z, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, periodic, lx,
+                  beta_max, mu, muw, binv, morris, cx, cz, dt, d00, d01, d11):
+    """Inverse of the 2x2 diagonal block of ``M + dt K`` per fluid particle.
+
+    Particle ``k``'s gradient depends on ``v_i`` through ``v_i (x) c_ki`` with
+    ``c_ki = V_i grad W_ki`` (``k != i``) and ``c_ii = -(sum_j V_j grad W_ij + c_i)``, so
+    the stress part adds ``sum_k V_k mu_k / b_k^2 c_ki (x) c_ki`` (``hybrid``; plus
+    ``|c_ki|^2 I`` for ``stress``) to the Morris diagonal ``sum_j k_ij I``.
+    """
+    r2max = 4.0 * h * h
+    vb = dp * dp
+    for i in prange(n):
+        if kind[i] != KIND_FLUID:
+            d00[i] = 0.0
+            d01[i] = 0.0
+            d11[i] = 0.0
+            continue
+        xi = x[i]
+        zi = z[i]
+        mi = mu[i]
+        bi = binv[i]
+        vi = vol[i]
+        dm = 0.0
+        sx = 0.0
+        sz = 0.0
+        k00 = 0.0
+        k01 = 0.0
+        k11 = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            dx = min_image(xi - x[j], periodic, lx)
+            dz = zi - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2max:
+                continue
+            f = wendland_f(math.sqrt(r2), h)
+            gwx = f * dx
+            gwz = f * dz
+            if kind[j] == KIND_FLUID:
+                vj = vol[j]
+                bj = binv[j]
+                if morris:
+                    dm -= vi * vj * 0.5 * (bi + bj) * (mi + mu[j]) * f
+                sx += vj * gwx
+                sz += vj * gwz
+                # c_ji = V_i grad W_ji = -V_i grad W_ij
+                wgt = vj * mu[j] * bj * bj * vi * vi
+                k00 += wgt * gwx * gwx
+                k01 += wgt * gwx * gwz
+                k11 += wgt * gwz * gwz
+            elif morris:
+                beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
+                dm -= vi * vb * bi * (mi + muw[i]) * beta * f
+        cix = -(sx + cx[i])
+        ciz = -(sz + cz[i])
+        wgt = vi * mi * bi * bi
+        k00 += wgt * cix * cix
+        k01 += wgt * cix * ciz
+        k11 += wgt * ciz * ciz
+        if not morris:
+            tr = k00 + k11
+            k00 += tr
+            k11 += tr
+        a00 = mass[i] + dt * (dm + k00)
+        a11 = mass[i] + dt * (dm + k11)
+        a01 = dt * k01
+        det = a00 * a11 - a01 * a01
+        d00[i] = a11 / det
+        d01[i] = -a01 / det
+        d11[i] = a00 / det
+
+
+@kernel(parallel=True)
+def block_dot(n, kind, au, aw, bu, bw, out):
+    """Per block of ``BLOCK`` slots, ``sum a . b`` over fluid slots."""
+    for b in prange(out.shape[0]):
+        s = 0.0
+        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
+            if kind[i] == KIND_FLUID:
+                s += au[i] * bu[i] + aw[i] * bw[i]
+        out[b] = s
+
+
+@kernel(parallel=True)
+def cg_update(n, kind, mass, alpha, xu, xw, pu, pw, ru, rw, qu, qw, d00, d01, d11,
+              zu, zw, out_rz, out_e2):
+    """``x += alpha p``, ``r -= alpha q``, ``z = D^-1 r``; per block ``r . z`` and
+    ``sum |r|^2 / m``."""
+    for b in prange(out_rz.shape[0]):
+        rz = 0.0
+        e2 = 0.0
+        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
+            if kind[i] != KIND_FLUID:
+                continue
+            xu[i] += alpha * pu[i]
+            xw[i] += alpha * pw[i]
+            r0 = ru[i] - alpha * qu[i]
+            r1 = rw[i] - alpha * qw[i]
+            ru[i] = r0
+            rw[i] = r1
+            z0 = d00[i] * r0 + d01[i] * r1
+            z1 = d01[i] * r0 + d11[i] * r1
+            zu[i] = z0
+            zw[i] = z1
+            rz += r0 * z0 + r1 * z1
+            e2 += (r0 * r0 + r1 * r1) / mass[i]
+        out_rz[b] = rz
+        out_e2[b] = e2
+
+
+@kernel(parallel=True)
+def cg_direction(n, kind, beta, zu, zw, pu, pw):
+    """``p = z + beta p`` on fluid slots (walls stay 0)."""
+    for i in prange(n):
+        if kind[i] == KIND_FLUID:
+            pu[i] = zu[i] + beta * pu[i]
+            pw[i] = zw[i] + beta * pw[i]
+        else:
+            pu[i] = 0.0
+            pw[i] = 0.0
+
+
+class ViscousSolveFailed(RuntimeError):
+    """The conjugate gradients did not reach the tolerance (or broke down)."""
+
+
+class ViscousSolver:
+    """Workspace and driver of the backward-Euler viscous solve for one `Stepper`."""
+
+    def __init__(self, n: int, tol: float, max_iterations: int, rtol: float = 1e-3):
+        self.tol = float(tol)
+        self.rtol = float(rtol)
+        self.max_iterations = int(max_iterations)
+        nb = (n + BLOCK - 1) // BLOCK
+        names = ("xu", "xw", "bu", "bw", "ru", "rw", "pu", "pw", "qu", "qw", "zu", "zw",
+                 "t00", "t01", "t10", "t11", "d00", "d01", "d11")
+        self.a = {k: np.zeros(n, dtype=np.float64) for k in names}
+        self.blk1 = np.zeros(nb, dtype=np.float64)
+        self.blk2 = np.zeros(nb, dtype=np.float64)
+        self.last_iterations = 0
+        self.last_error = 0.0
+
+    def _product(self, st, pu, pw, out_u, out_w, dt) -> None:
+        """``out = (M + dt K) p`` (with walls at the velocities held in ``p``)."""
+        pa, num, g, nl, a = st.pa, st.num, st.grid, st.nl, self.a
+        n = nl.n_active
+        visc_gradient(n, pa.x, pa.z, pu, pw, pa.kind, pa.vol, pa.wnx, pa.wnz, pa.wd,
+                      nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
+                      pa.mu, pa.binv, st.morris, a["t00"], a["t01"], a["t10"], a["t11"])
+        visc_apply(n, pa.x, pa.z, pu, pw, pa.kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
+                   nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
+                   pa.mu, pa.muw, pa.binv, st.morris, a["t00"], a["t01"], a["t10"],
+                   a["t11"], pa.cx, pa.cz, dt, out_u, out_w)
+
+    def solve(self, st, vu, vw, x0u, x0w, dt, step_change=math.inf
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """Solve ``(M + dt K) v = M v* + dt f_w`` for the fluid rows; ``(vu, vw)`` is
+        ``v*``, ``(x0u, x0w)`` the first guess, ``step_change`` the RMS ``dt |a_exp|``
+        [m/s]. Returns views of the solution."""
+        pa, num, g, nl, a = st.pa, st.num, st.grid, st.nl, self.a
+        n = nl.n_active
+        kind = pa.kind
+        fluid = kind == KIND_FLUID
+        wall = kind == KIND_WALL
+        msum = float(pa.mass[fluid].sum())
+        visc_diagonal(n, pa.x, pa.z, kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
+                      nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
+                      pa.mu, pa.muw, pa.binv, st.morris, pa.cx, pa.cz, dt,
+                      a["d00"], a["d01"], a["d11"])
+        bu, bw, ru, rw = a["bu"], a["bw"], a["ru"], a["rw"]
+        pu, pw, qu, qw, zu, zw = a["pu"], a["pw"], a["qu"], a["qw"], a["zu"], a["zw"]
+        xu, xw = a["xu"], a["xw"]
+        # right-hand side: M v* + dt f_w, the wall part from a product with the wall
+        # velocities alone (it is -dt f_w there)
+        bu[:] = np.where(fluid, pa.mass * vu, 0.0)
+        bw[:] = np.where(fluid, pa.mass * vw, 0.0)
+        if st.moving_walls:
+            pu[:] = np.where(wall, pa.u, 0.0)
+            pw[:] = np.where(wall, pa.w, 0.0)
+            self._product(st, pu, pw, qu, qw, dt)
+            bu -= qu
+            bw -= qw
+        xu[:] = np.where(fluid, x0u, 0.0)
+        xw[:] = np.where(fluid, x0w, 0.0)
+        self._product(st, xu, xw, qu, qw, dt)
+        ru[:] = bu - qu
+        rw[:] = bw - qw
+        pu[:] = 0.0
+        pw[:] = 0.0
+        # z = D^-1 r and the first error through cg_update with alpha = 0
+        cg_update(n, kind, pa.mass, 0.0, xu, xw, pu, pw, ru, rw, qu, qw,
+                  a["d00"], a["d01"], a["d11"], zu, zw, self.blk1, self.blk2)
+        rz = float(np.sum(self.blk1))
+        err = math.sqrt(max(float(np.sum(self.blk2)), 0.0) / msum)
+        vrms = math.sqrt(float(np.sum(pa.mass[fluid] * (vu[fluid]**2 + vw[fluid]**2))) / msum)
+        tol = max(min(self.tol, self.rtol * step_change), 1e-13 * vrms, 1e-300)
+        self.last_tol = tol
+        it = 0
+        cg_direction(n, kind, 0.0, zu, zw, pu, pw)
+        while err > tol:
+            if it >= self.max_iterations:
+                self.last_iterations, self.last_error = it, err
+                raise ViscousSolveFailed(
+                    f"no convergence in {it} iterations: velocity error {err:.3g} m/s "
+                    f"> tolerance {tol:.3g} m/s")
+            self._product(st, pu, pw, qu, qw, dt)
+            block_dot(n, kind, pu, pw, qu, qw, self.blk1)
+            pq = float(np.sum(self.blk1))
+            if not pq > 0.0:
+                self.last_iterations, self.last_error = it, err
+                raise ViscousSolveFailed(f"breakdown (p.Ap = {pq:.3g}) after {it} "
+                                         "iterations: the viscous operator is not "
+                                         "positive definite here")
+            alpha = rz / pq
+            cg_update(n, kind, pa.mass, alpha, xu, xw, pu, pw, ru, rw, qu, qw,
+                      a["d00"], a["d01"], a["d11"], zu, zw, self.blk1, self.blk2)
+            rz_new = float(np.sum(self.blk1))
+            err = math.sqrt(max(float(np.sum(self.blk2)), 0.0) / msum)
+            cg_direction(n, kind, rz_new / rz if rz > 0.0 else 0.0, zu, zw, pu, pw)
+            rz = rz_new
+            it += 1
+        self.last_iterations, self.last_error = it, err
+        return xu, xw
