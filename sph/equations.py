@@ -38,7 +38,7 @@ from ._jit import kernel
 from .kernels import wendland_f, wendland_w
 from .neighbours import min_image
 from .particles import KIND_FLUID, KIND_WALL
-from .rheology import hb_viscosity, shear_rate_norm
+from .rheology import hb_viscosity, pair_viscosity, shear_rate_norm
 from .walls import mirror_beta, surface_distance
 
 
@@ -49,7 +49,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
                   txx, txz, tzz, gdot, mu, cx, cz, gcx, gcz, divr, wall_s,
                   qxx, qxz, qzx, qzz, binv, muw, bn_lo, bn_hi, fluid_rows):
     """Pass A (see module docstring). Writes the arrays after ``ph_mu_reg``;
-    ``q = mu G^T`` is the transpose part of the stress (``tau = mu G + q``). With
+    ``q = G^T`` (scaled to the transpose part of the stress by `transpose_viscosity`). With
     ``fluid_rows`` false only the wall rows are computed (inviscid runs without
     shifting need nothing else from this pass)."""
     r2max = 4.0 * h * h
@@ -145,10 +145,11 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
         txx[i] = m * sxx
         txz[i] = m * sxz
         tzz[i] = m * szz
-        qxx[i] = m * g00
-        qxz[i] = m * g10
-        qzx[i] = m * g01
-        qzz[i] = m * g11
+        # G^T here; `transpose_viscosity` scales it by the transpose part's viscosity
+        qxx[i] = g00
+        qxz[i] = g10
+        qzx[i] = g01
+        qzz[i] = g11
         cx[i] = ccx
         cz[i] = ccz
         gcx[i] = gcxi
@@ -167,6 +168,41 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
 
 
 @kernel(parallel=True)
+def transpose_viscosity(n_active, x, z, kind, mu, nbr, nn, h, periodic, lx, mut,
+                        qxx, qxz, qzx, qzz):
+    """The ``hybrid`` operator's transpose part ``q_i = mut_i G_i^T`` with ``mut_i`` the
+    smallest viscosity of ``i`` and its fluid neighbours.
+
+    With the harmonic pair viscosity of the Morris part, a capped particle next to
+    yielded ones couples to them with about twice their viscosity; its transpose stress
+    with its own ``mu_i = mu_reg`` would then be up to 1e3 times stronger than the Morris
+    term that keeps the operator dissipative, and the viscous operator would gain
+    growing (negative-energy) modes at yield surfaces. The neighbourhood minimum is at
+    most every pair viscosity ``i`` takes part in, which keeps the operator positive
+    (tested on clouds with viscosities spread over 1e4), and equals ``mu`` wherever
+    ``mu`` is uniform (first-order where it varies; the transpose term vanishes in
+    unidirectional shear)."""
+    r2max = 4.0 * h * h
+    for i in prange(n_active):
+        if kind[i] != KIND_FLUID:
+            continue
+        m = mu[i]
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            if kind[j] != KIND_FLUID:
+                continue
+            dx = min_image(x[i] - x[j], periodic, lx)
+            dz = z[i] - z[j]
+            if dx * dx + dz * dz < r2max:
+                m = min(m, mu[j])
+        mut[i] = m
+        qxx[i] *= m
+        qxz[i] *= m
+        qzx[i] *= m
+        qzz[i] *= m
+
+
+@kernel(parallel=True)
 def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr, nn,
                h, dp, periodic, lx, gx, gz, c0, gamma, delta, alpha, visc_explicit,
                morris, beta_max, ph_rho0, mu, muw, binv,
@@ -176,7 +212,8 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
     ``s`` is the per-particle tensor whose divergence is taken in stress form: the
     whole stress ``tau`` (operator ``stress``), or only its transpose part
     ``mu G^T`` when ``morris`` adds the ``div(mu grad v)`` part as the compact Morris
-    operator ``sum_j V_j (mu_i + mu_j)/rho_i F_ij v_ij`` (operator ``hybrid``;
+    operator ``sum_j V_j 2 mu_ij/rho_i F_ij v_ij`` with the harmonic pair mean
+    ``mu_ij`` (`sph.rheology.pair_viscosity`) (operator ``hybrid``;
     ``grad W_ij = F_ij r_ij`` is finite at ``r = 0``, so no ``eta^2`` is needed; wall
     neighbours at the mirror velocity with the ghost viscosity ``muw_i`` of pass A).
 
@@ -238,7 +275,7 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                     axi += vj * ((bi * s00 + bj * sxx[j]) * gwx + (bi * s01 + bj * sxz[j]) * gwz)
                     azi += vj * ((bi * s10 + bj * szx[j]) * gwx + (bi * s11 + bj * szz[j]) * gwz)
                     if morris:
-                        mf = vn * (mi + mu[j]) * f
+                        mf = vn * pair_viscosity(mi, mu[j]) * f
                         axi += mf * uij
                         azi += mf * wij
                 if delta > 0.0 and phase[j] == phi:
@@ -251,7 +288,7 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                 vn = vb * bi
                 if visc_explicit and morris:
                     beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                    mf = vn * (mi + muw[i]) * beta * f
+                    mf = vn * pair_viscosity(mi, muw[i]) * beta * f
                     axi += mf * uij
                     azi += mf * wij
             pp = vn * (pi + p[j])

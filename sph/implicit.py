@@ -6,7 +6,8 @@ part from the wall velocities, and it is exactly ``-grad Psi(v)`` of a quadratic
 (implicit-viscosity.md section 2.1):
 
 * the Morris part of ``hybrid`` is a weighted graph Laplacian, pair weight
-  ``-V_i V_j (1/b_i + 1/b_j)/2 (mu_i + mu_j) F_ij``, wall pairs on the diagonal;
+  ``-V_i V_j (1/b_i + 1/b_j)/2 2 mu_ij F_ij`` (``mu_ij`` the harmonic mean), wall pairs
+  on the diagonal;
 * the stress part (``mu G^T`` for ``hybrid``, ``mu (G + G^T)`` for ``stress``) uses the
   divergence that is the exact adjoint of the normalised gradient, so with
   ``G_i = (1/b_i) Ghat_i`` it is ``-grad`` of ``1/2 sum_i V_i mu_i G_i : G_i^T``
@@ -48,6 +49,7 @@ from ._jit import kernel
 from .kernels import wendland_f
 from .neighbours import min_image
 from .particles import KIND_FLUID, KIND_WALL
+from .rheology import pair_viscosity
 from .walls import mirror_beta
 
 BLOCK = 256
@@ -55,10 +57,11 @@ BLOCK = 256
 
 @kernel(parallel=True)
 def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, periodic,
-                  lx, beta_max, mu, binv, morris, t00, t01, t10, t11):
-    """Per fluid particle, the stress-like tensor ``T_i = (1/b_i) mu_i G_i^T`` (``hybrid``)
-    or ``(1/b_i) mu_i (G_i + G_i^T)`` (``stress``) of the velocity field ``(pu, pw)``;
-    wall slots hold the wall velocities (zero for the homogeneous product)."""
+                  lx, beta_max, mus, binv, morris, t00, t01, t10, t11):
+    """Per fluid particle, the stress-like tensor ``T_i = (1/b_i) mus_i G_i^T``
+    (``hybrid``, ``mus`` the transpose part's viscosity ``mut``) or ``(1/b_i) mus_i (G_i +
+    G_i^T)`` (``stress``, ``mus = mu``) of the velocity field ``(pu, pw)``; wall slots
+    hold the wall velocities (zero for the homogeneous product)."""
     r2max = 4.0 * h * h
     vb = dp * dp
     for i in prange(n):
@@ -93,7 +96,7 @@ def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, peri
             g10 += vf * dw * dx
             g11 += vf * dw * dz
         ib = binv[i]
-        c = ib * ib * mu[i]
+        c = ib * ib * mus[i]
         if morris:
             t00[i] = c * g00
             t01[i] = c * g10
@@ -146,12 +149,12 @@ def visc_apply(n, x, z, pu, pw, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, p
                 axi += vj * ((s00 + t00[j]) * gwx + (s01 + t01[j]) * gwz)
                 azi += vj * ((s10 + t10[j]) * gwx + (s11 + t11[j]) * gwz)
                 if morris:
-                    mf = vj * 0.5 * (bi + binv[j]) * (mi + mu[j]) * f
+                    mf = vj * 0.5 * (bi + binv[j]) * pair_viscosity(mi, mu[j]) * f
                     axi += mf * (ui - pu[j])
                     azi += mf * (wi - pw[j])
             elif morris:
                 beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                mf = vb * bi * (mi + muw[i]) * beta * f
+                mf = vb * bi * pair_viscosity(mi, muw[i]) * beta * f
                 axi += mf * (ui - pu[j])
                 azi += mf * (wi - pw[j])
         axi += s00 * cx[i] + s01 * cz[i]
@@ -163,12 +166,12 @@ def visc_apply(n, x, z, pu, pw, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, p
 
 @kernel(parallel=True)
 def visc_diagonal(n, x, z, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, periodic, lx,
-                  beta_max, mu, muw, binv, morris, cx, cz, dt, d00, d01, d11):
+                  beta_max, mu, mus, muw, binv, morris, cx, cz, dt, d00, d01, d11):
     """Inverse of the 2x2 diagonal block of ``M + dt K`` per fluid particle.
 
     Particle ``k``'s gradient depends on ``v_i`` through ``v_i (x) c_ki`` with
     ``c_ki = V_i grad W_ki`` (``k != i``) and ``c_ii = -(sum_j V_j grad W_ij + c_i)``, so
-    the stress part adds ``sum_k V_k mu_k / b_k^2 c_ki (x) c_ki`` (``hybrid``; plus
+    the stress part adds ``sum_k V_k mus_k / b_k^2 c_ki (x) c_ki`` (``hybrid``; plus
     ``|c_ki|^2 I`` for ``stress``) to the Morris diagonal ``sum_j k_ij I``.
     """
     r2max = 4.0 * h * h
@@ -204,20 +207,20 @@ def visc_diagonal(n, x, z, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, period
                 vj = vol[j]
                 bj = binv[j]
                 if morris:
-                    dm -= vi * vj * 0.5 * (bi + bj) * (mi + mu[j]) * f
+                    dm -= vi * vj * 0.5 * (bi + bj) * pair_viscosity(mi, mu[j]) * f
                 sx += vj * gwx
                 sz += vj * gwz
                 # c_ji = V_i grad W_ji = -V_i grad W_ij
-                wgt = vj * mu[j] * bj * bj * vi * vi
+                wgt = vj * mus[j] * bj * bj * vi * vi
                 k00 += wgt * gwx * gwx
                 k01 += wgt * gwx * gwz
                 k11 += wgt * gwz * gwz
             elif morris:
                 beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                dm -= vi * vb * bi * (mi + muw[i]) * beta * f
+                dm -= vi * vb * bi * pair_viscosity(mi, muw[i]) * beta * f
         cix = -(sx + cx[i])
         ciz = -(sz + cz[i])
-        wgt = vi * mi * bi * bi
+        wgt = vi * mus[i] * bi * bi
         k00 += wgt * cix * cix
         k01 += wgt * cix * ciz
         k11 += wgt * ciz * ciz
@@ -310,7 +313,8 @@ class ViscousSolver:
         n = nl.n_active
         visc_gradient(n, pa.x, pa.z, pu, pw, pa.kind, pa.vol, pa.wnx, pa.wnz, pa.wd,
                       nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
-                      pa.mu, pa.binv, st.morris, a["t00"], a["t01"], a["t10"], a["t11"])
+                      st.stress_viscosity, pa.binv, st.morris, a["t00"], a["t01"], a["t10"],
+                      a["t11"])
         visc_apply(n, pa.x, pa.z, pu, pw, pa.kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
                    nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
                    pa.mu, pa.muw, pa.binv, st.morris, a["t00"], a["t01"], a["t10"],
@@ -329,8 +333,8 @@ class ViscousSolver:
         msum = float(pa.mass[fluid].sum())
         visc_diagonal(n, pa.x, pa.z, kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
                       nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
-                      pa.mu, pa.muw, pa.binv, st.morris, pa.cx, pa.cz, dt,
-                      a["d00"], a["d01"], a["d11"])
+                      pa.mu, st.stress_viscosity, pa.muw, pa.binv, st.morris, pa.cx, pa.cz,
+                      dt, a["d00"], a["d01"], a["d11"])
         bu, bw, ru, rw = a["bu"], a["bw"], a["ru"], a["rw"]
         pu, pw, qu, qw, zu, zw = a["pu"], a["pw"], a["qu"], a["qw"], a["zu"], a["zw"]
         xu, xw = a["xu"], a["xw"]

@@ -30,7 +30,7 @@ from numba import prange
 
 from ._jit import kernel
 from .eos import tait_pressure
-from .equations import force_pass, gradient_pass
+from .equations import force_pass, gradient_pass, transpose_viscosity
 from .kernels import wendland_f
 from .neighbours import Grid, NeighbourList, min_image
 from .options import Domain, Numerics
@@ -264,6 +264,10 @@ class Stepper:
                       pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
                       pa.binv, pa.muw, self.bn_lo, self.bn_hi, self.fluid_rows)
         if self.morris:
+            if self.fluid_rows:
+                transpose_viscosity(n, pa.x, pa.z, pa.kind, pa.mu, self.nl.nbr, self.nl.nn,
+                                    self.h, g.periodic, g.lx, pa.mut, pa.qxx, pa.qxz,
+                                    pa.qzx, pa.qzz)
             s = (pa.qxx, pa.qxz, pa.qzx, pa.qzz)
         else:
             s = (pa.txx, pa.txz, pa.txz, pa.tzz)
@@ -279,6 +283,12 @@ class Stepper:
         t2 = time.perf_counter()
         self.timers["neighbours"] += t1 - t0
         self.timers["pairs"] += t2 - t1
+
+    @property
+    def stress_viscosity(self) -> np.ndarray:
+        """The viscosity of the stress-form part of the viscous operator: ``mut`` for
+        ``hybrid`` (`sph.equations.transpose_viscosity`), ``mu`` for ``stress``."""
+        return self.pa.mut if self.morris else self.pa.mu
 
     def stable_dt(self) -> tuple[float, str]:
         """The eq. A.1 time step from the latest evaluation, and its active bound."""

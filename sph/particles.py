@@ -63,7 +63,7 @@ PERSISTENT_FLOAT = ("x", "z", "u", "w", "rho", "p", "mass", "wnx", "wnz", "wd",
                     "txx", "txz", "tzz", "gdot", "mu", "ax", "az", "drho",
                     "x0", "z0", "u0", "w0", "rho_n", "avx", "avz")
 PERSISTENT_INT = ("kind", "phase", "pid")
-WORK_FLOAT = ("drho_shift", "binv", "vol", "muw", "qxx", "qxz", "qzx", "qzz", "cx", "cz",
+WORK_FLOAT = ("drho_shift", "binv", "vol", "muw", "mut", "qxx", "qxz", "qzx", "qzz", "cx", "cz",
               "gcx", "gcz", "divr", "wall_s", "xref", "zref", "sx", "sz")
 
 

@@ -37,6 +37,21 @@ def hb_viscosity(gdot, tau_y, k, n, mu_reg):
     return min(mu, mu_reg)
 
 
+@formula
+def pair_viscosity(mu_i, mu_j):
+    """Pair viscosity of the Morris operator, ``2 mu_ij`` with the harmonic mean
+    ``mu_ij = 2 mu_i mu_j / (mu_i + mu_j)``.
+
+    Harmonic, not arithmetic: across a yield surface ``mu`` jumps from ``mu_reg`` to a
+    few Pa s, and the arithmetic mean would give a yielded particle next to the plug a
+    pair viscosity of ``mu_reg / 2`` (implicit-viscosity.md section 1.8), which at the
+    study's cap thickens the plug; the harmonic mean is flux-continuous across the jump
+    (Cleary & Monaghan 1999) and equal to ``mu`` where it is uniform.
+    """
+    s = mu_i + mu_j
+    return 4.0 * mu_i * mu_j / s if s > 0.0 else 0.0
+
+
 def hb_viscosity_np(gdot, tau_y, k, n, mu_reg):
     """Vectorised `hb_viscosity` for numpy arrays (tests, figures)."""
     gdot = np.asarray(gdot, dtype=float)

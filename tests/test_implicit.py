@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from sph import exact
+from sph.equations import transpose_viscosity
 from sph.implicit import ViscousSolver
 from sph.integrate import Stepper
 from sph.options import Numerics, Shifting
@@ -71,6 +72,9 @@ def test_operator_symmetric_positive_with_exact_diagonal_blocks(kind, operator):
     fl = pa.kind == KIND_FLUID
     pa.mu[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
     pa.muw[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
+    scratch = [np.zeros(pa.n) for _ in range(4)]      # the q arrays are not needed here
+    transpose_viscosity(st.nl.n_active, pa.x, pa.z, pa.kind, pa.mu, st.nl.nbr, st.nl.nn,
+                        st.h, st.grid.periodic, st.grid.lx, pa.mut, *scratch)
     dt = 1e-4
     A, slots = _assemble(st, dt)
     m = len(slots)
@@ -92,8 +96,8 @@ def test_operator_symmetric_positive_with_exact_diagonal_blocks(kind, operator):
     num, g, nl = st.num, st.grid, st.nl
     visc_diagonal(nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
                   nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
-                  pa.mu, pa.muw, pa.binv, st.morris, pa.cx, pa.cz, dt,
-                  a["d00"], a["d01"], a["d11"])
+                  pa.mu, st.stress_viscosity, pa.muw, pa.binv, st.morris, pa.cx, pa.cz,
+                  dt, a["d00"], a["d01"], a["d11"])
     for k, s in enumerate(slots):
         block = np.array([[A[k, k], A[k, m + k]], [A[m + k, k], A[m + k, m + k]]])
         inv = np.array([[a["d00"][s], a["d01"][s]], [a["d01"][s], a["d11"][s]]])

@@ -72,11 +72,12 @@ def layer_means(coord: np.ndarray, values: np.ndarray, dp: float):
 
 HB_H = 0.010            # half-width [m]
 HB_F = 2.0 * G_EARTH    # body force [m/s2]: G = rho f = 19620 Pa/m
-HB_MU_REG = 20.0        # cap [Pa s]: dt_visc = 0.2 rho h^2/mu_reg ~ 4e-6 s at 40 across;
-# the sheared layer near the walls has mu_eff ~ 3 Pa s, far below the cap, so a small cap
-# changes the plug (the exact regularised solution accounts for it), not the wall layer
-HB_NCROSS = 40          # the near-wall error falls fast with resolution: measured centre
-# speed -8.7 % / -4.5 % / -2.4 % / -0.5 % at 20 / 30 / 40 / 60 across (h = 1.3 dp)
+HB_MU_REG = 20.0        # cap [Pa s]: dt_visc = 0.2 rho h^2/mu_reg ~ 4e-6 s at 40 across
+# (explicit runs); the sheared layer near the walls has mu_eff ~ 3 Pa s, far below the
+# cap, so a small cap changes the plug (the exact regularised solution accounts for it),
+# not the wall layer. Measured centre speed +3.3 / +2.7 / +2.3 / +1.9 % at 20 / 30 / 40 /
+# 60 across (h = 1.3 dp); the error sits where mu_eff varies fastest (30 % per layer
+# between the walls and the cap).
 HB_C0 = 2.0             # >= 10 x the plug speed 0.12 m/s (Mach < 0.06)
 HB_T_END = 0.3          # the centre speed is within 0.4 % of its final value by then
 
@@ -91,13 +92,15 @@ def _hb_run(ncross: int, viscosity: str = "implicit") -> dict:
     return {"st": st, "dp": dp, "ncross": ncross, "m0": m0, "kind0": kind0}
 
 
-# Both viscous treatments must pass the same checks (the implicit one is the default).
-@pytest.fixture(scope="module", params=["implicit", "explicit"])
+# 30 and 40 across (the brief: within 3 % from 30 across), and both viscous treatments
+# on the same checks (the implicit one is the default).
+@pytest.fixture(scope="module", params=[(30, "implicit"), (40, "implicit"), (40, "explicit")],
+                ids=["30-implicit", "40-implicit", "40-explicit"])
 def hb(request):
-    return _hb_run(HB_NCROSS, request.param)
+    return _hb_run(*request.param)
 
 
-def _check_hb_centre(run: dict, tol: float) -> None:
+def _check_hb_centre(run: dict, tol: float) -> float:
     st, dp = run["st"], run["dp"]
     pa, fl = st.pa, fluid(st)
     y = pa.z[fl] - HB_H
@@ -108,6 +111,7 @@ def _check_hb_centre(run: dict, tol: float) -> None:
     print(f"HB Poiseuille {run['ncross']} across: centre speed {u_c:.5f} m/s, "
           f"exact {u_exact:.5f} m/s, rel {rel:+.4f} (tol {tol})")
     assert abs(rel) < tol
+    return rel
 
 
 def _check_hb_plug(run: dict, tol_dp: float) -> None:
@@ -162,10 +166,12 @@ def test_hb_poiseuille_mass_exact(hb):
 
 @pytest.mark.slow
 def test_hb_poiseuille_60_across():
-    # Higher resolution (60 across, about 3 minutes). The error must keep falling:
-    # measured -1.1 % (against -2.4 % at 40 across); tolerance 2 %.
+    # Higher resolution (60 across). The error must keep falling: measured +1.9 %
+    # against +2.3 % at 40 across; tolerance 2 % (validation.md section 1.2: 1-2 %).
+    rel40 = _check_hb_centre(_hb_run(40), 0.03)
     run = _hb_run(60)
-    _check_hb_centre(run, 0.02)
+    rel60 = _check_hb_centre(run, 0.02)
+    assert abs(rel60) < abs(rel40)
     _check_hb_plug(run, 2.0)
 
 

@@ -77,9 +77,9 @@ F_MU_REG, F_C0 = 25.0, 10.0
 F_T_END = 1.2
 
 
-def film_run(nz: int, viscosity: str = "implicit"):
+def film_run(nz: int, viscosity: str = "implicit", mu_reg: float = F_MU_REG):
     """The film with the rheology isolated: shifting off (see the surface test)."""
-    st, dp = make_layer(F_DEPTH, nz, F_SLOPE, F_MU_REG, F_C0,
+    st, dp = make_layer(F_DEPTH, nz, F_SLOPE, mu_reg, F_C0,
                         shifting=False, viscosity=viscosity)
     run_to(st, F_T_END)
     return st, dp
@@ -92,9 +92,9 @@ def film(request):
     return film_run(F_NZ, request.param)
 
 
-def check_film_surface_speed(st: Stepper, tol: float) -> None:
+def check_film_surface_speed(st: Stepper, tol: float, mu_reg: float = F_MU_REG) -> None:
     us = surface_speed(st)
-    ref = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
+    ref = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, mu_reg, RHO)
     rel = us / ref - 1.0
     print(f"film surface speed {us:.5f} m/s, exact (capped) {ref:.5f} m/s, rel {rel:+.4f}")
     assert abs(rel) < tol
@@ -134,6 +134,26 @@ def test_film_plug_thickness(film):
     check_film_plug_thickness(*film, 0.05)
 
 
+def test_film_at_the_studys_cap():
+    # The same film at mu_reg = 1e4 Pa s (science.md), only affordable with the implicit
+    # step (explicit bound 1.4e-7 s against the acoustic 5.2e-5 s). A plug 1e3 times
+    # stiffer than the yielded layer beneath: the harmonic pair viscosity keeps mu_reg
+    # from leaking into the yielded layer (the arithmetic mean gave -8.2 % here).
+    # Measured +4.4 % at 20 layers and +2.2 % at 40 (slow test below, 3 %); tolerance as
+    # for the film above. No plug-thickness check: in a plug at this cap the particle
+    # stress mu_reg |gdot| is dominated by the gradient noise (1e-2 1/s of noise reads
+    # 100 Pa), so the stress criterion of section 6.3 finds the plug 31 % (20 layers) and
+    # 14 % (40) too thin, while the velocities are right.
+    st, _ = film_run(F_NZ, "implicit", mu_reg=1e4)
+    check_film_surface_speed(st, 0.05, mu_reg=1e4)
+
+
+@pytest.mark.slow
+def test_film_at_the_studys_cap_40_layers():
+    st, _ = film_run(40, "implicit", mu_reg=1e4)
+    check_film_surface_speed(st, 0.03, mu_reg=1e4)
+
+
 @pytest.mark.slow
 def test_film_40_layers():
     # Full resolution (40 particles across the depth, section 1.1's upper end); same
@@ -161,7 +181,7 @@ def test_film_free_surface_steady_with_consistent_shifting():
     # particles towards the surface without their density following and the film swells
     # (next test); with the shift counted in the continuity equation
     # (numerics.shifting.consistent) the layer compacts slightly while the lattice
-    # disorders during spin-up, then stays put: measured -0.012 dp and +0.2 % surface
+    # disorders during spin-up, then stays put: measured -0.009 dp and +0.07 % surface
     # speed between 1.2 and 2.4 s. Tolerances: 0.02 dp of height (0.2 % of u_s,
     # u_s ~ h_0^4) and 0.5 % of surface speed over that window, and the speed within 5 %
     # of the capped solution as in the shifting-free test.
@@ -173,7 +193,7 @@ def test_film_free_surface_steady_with_consistent_shifting():
 
 
 @pytest.mark.xfail(strict=True, reason="known defect of the default (plain) shifting: a "
-                   "flowing free-surface layer swells, +0.081 dp and +2.6 % surface speed "
+                   "flowing free-surface layer swells, +0.086 dp and +2.7 % surface speed "
                    "between 1.2 and 2.4 s; numerics.shifting.consistent fixes it but "
                    "costs 1.6-2.8x more steps in a dam break (density-rate bound), so it "
                    "is off by default")
