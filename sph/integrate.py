@@ -242,6 +242,10 @@ class Stepper:
                                    pa.ax, pa.az, pa.drho)
         else:
             self.evaluate()
+            mode = self.visc.in_force_pass
+            self.visc.choose(self)
+            if self.visc.in_force_pass != mode:    # the first step is an explicit one
+                self.evaluate()
         self.check_guards(dt=None)
 
     # -- forces ---------------------------------------------------------------
@@ -290,23 +294,31 @@ class Stepper:
         ``hybrid`` (`sph.equations.transpose_viscosity`), ``mu`` for ``stress``."""
         return self.pa.mut if self.morris else self.pa.mu
 
-    def stable_dt(self) -> tuple[float, str]:
-        """The eq. A.1 time step from the latest evaluation, and its active bound."""
+    def dt_bounds(self) -> dict[str, float]:
+        """The bounds of eq. A.1 (before the CFL factor) from the latest evaluation; the
+        viscous one is the explicit bound ``rho h^2 / mu`` whatever the treatment."""
         a2, dr, nu, _ = self._stats
         h, num = self.h, self.num
-        bounds = {
+        return {
             "acoustic": h / num.c0,
-            "viscous": self.visc.dt_bound(h, nu),
+            "viscous": h * h / nu if nu > 0 else math.inf,
             "force": math.sqrt(h / math.sqrt(a2)) if a2 > 0 else math.inf,
             "density": num.kappa * self._rho0_ref / dr if dr > 0 else math.inf,
         }
+
+    def stable_dt(self) -> tuple[float, str]:
+        """The eq. A.1 time step from the latest evaluation, and its active bound (the
+        viscous bound only where the treatment needs it)."""
+        bounds = self.dt_bounds()
+        bounds["viscous"] = self.visc.dt_bound(self.h, self._stats[2])
         name = min(bounds, key=bounds.get)
-        return num.cfl * bounds[name], name
+        return self.num.cfl * bounds[name], name
 
     # -- one step -------------------------------------------------------------
     def advance(self, t_target: float = math.inf) -> float:
         """Take one step (not past ``t_target``); returns the step taken [s]."""
         pa, num, ph = self.pa, self.num, self.phases
+        self.visc.choose(self)
         if num.integrator == "symplectic" and self.steps > 0:
             self.evaluate()
         dt, limit = self.stable_dt()

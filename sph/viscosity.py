@@ -14,7 +14,10 @@ stepper calls `before_predictor` just before the half-step predictor and
   to the corrector's and kept (``avx, avz``) as a frozen forcing for the next
   predictor. The time step is then bound only by the acoustic, force and density terms.
   Steady states are exact: at ``v^{n+1} = v^n`` the step reduces to ``0 = a_exp +
-  a_visc`` whatever ``dt``.
+  a_visc`` whatever ``dt``. Where the solve is not needed, it is skipped: when the
+  explicit viscous bound of the latest evaluation is at least twice the other bounds
+  (a low-viscosity scene), the step applies the same operator explicitly, which is
+  stable there and as accurate (both are first order in time).
 * `NoViscosity`: inviscid runs (artificial viscosity only).
 """
 from __future__ import annotations
@@ -38,6 +41,9 @@ class ExplicitViscosity:
         if max_mu_over_rho <= 0.0:
             return math.inf
         return h * h / max_mu_over_rho
+
+    def choose(self, stepper) -> None:
+        """Called at the start of every step, before its first force evaluation."""
 
     def before_predictor(self, stepper) -> None:
         """Nothing to add: the accelerations are complete."""
@@ -71,17 +77,31 @@ class ImplicitViscosity(ExplicitViscosity):
         self.rtol = rtol
         self.max_iterations = max_iterations
         self.solver = None
+        self.in_force_pass = False    # per step: True on explicit steps (see `choose`)
+        self.explicit_steps = 0
         self.solves = 0
         self.iterations = 0
         self.max_seen = 0
         self.histogram = {}
 
     def dt_bound(self, h: float, max_mu_over_rho: float) -> float:
+        """The explicit bound on explicit steps (``choose``), none on implicit ones."""
+        if self.in_force_pass:
+            return ExplicitViscosity.dt_bound(self, h, max_mu_over_rho)
         return math.inf
+
+    def choose(self, stepper) -> None:
+        """Solve (implicit step) unless the explicit viscous bound of the latest
+        evaluation is at least twice the step's other bounds (module docstring)."""
+        bounds = stepper.dt_bounds()
+        others = min(v for k, v in bounds.items() if k != "viscous")
+        self.in_force_pass = bounds["viscous"] >= 2.0 * others
 
     def before_predictor(self, stepper) -> None:
         """Symplectic: the evaluation at ``n`` has only the explicit forces, so add the
         last solve's viscous acceleration (with ``pec`` the reused ones include it)."""
+        if self.in_force_pass:
+            return
         if stepper.num.integrator == "symplectic":
             pa = stepper.pa
             pa.ax += pa.avx
@@ -91,6 +111,11 @@ class ImplicitViscosity(ExplicitViscosity):
         from .integrate import Unstable
 
         pa = stepper.pa
+        if self.in_force_pass:             # an explicit step: nothing to solve
+            self.explicit_steps += 1
+            pa.avx[:] = 0.0
+            pa.avz[:] = 0.0
+            return
         if self.solver is None or self.solver.a["xu"].shape[0] != pa.n:
             self.solver = ViscousSolver(pa.n, self.tolerance, self.max_iterations,
                                         self.rtol)
@@ -120,6 +145,7 @@ class ImplicitViscosity(ExplicitViscosity):
         """Solver statistics for ``run.json`` and the benchmark."""
         return {
             "solves": self.solves,
+            "explicit_steps": self.explicit_steps,
             "iterations_total": self.iterations,
             "iterations_mean": self.iterations / self.solves if self.solves else 0.0,
             "iterations_max": self.max_seen,

@@ -221,3 +221,29 @@ def test_creep_at_the_studys_cap():
           f" CG iterations (max {stats['iterations_max']})")
     assert abs(ref - 4.08e-5) < 1e-7
     assert abs(us / ref - 1.0) < 0.04
+
+
+def test_low_viscosity_steps_skip_the_solve():
+    # Water (mu = 1e-3 Pa s): the explicit viscous bound is 1e4 x the acoustic one, so the
+    # implicit treatment applies the operator explicitly (no solve) and the run is
+    # bitwise the explicit treatment's.
+    from sph.config import Run, validate
+
+    from ._tiny import tiny
+
+    def run(viscosity):
+        cfg = tiny()
+        cfg["phases"] = [{"name": "water", "tau_y": 0.0, "k": 1e-3, "n": 1.0,
+                          "mu_reg": 1e-3}]
+        cfg["numerics"]["viscosity"] = viscosity
+        r = Run.from_config(validate(cfg))
+        sc = build_scene(r.config["scene"], r.phases, r.numerics)
+        st = Stepper(sc.particles, r.phases, r.numerics, sc.domain)
+        for _ in range(20):
+            st.advance()
+        return st
+
+    im, ex = run("implicit"), run("explicit")
+    assert im.visc.stats()["explicit_steps"] == 20 and im.visc.stats()["solves"] == 0
+    for name in ("x", "z", "u", "w", "rho"):
+        assert np.array_equal(im.pa.by_pid(name), ex.pa.by_pid(name)), name
