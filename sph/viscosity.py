@@ -149,7 +149,8 @@ class ImplicitViscosity(ExplicitViscosity):
             "iterations_total": self.iterations,
             "iterations_mean": self.iterations / self.solves if self.solves else 0.0,
             "iterations_max": self.max_seen,
-            "iterations_histogram": {f"<={k}": v for k, v in sorted(self.histogram.items())},
+            # [upper bound, count] per power-of-two bin of iterations per solve
+            "iterations_histogram": [[k, v] for k, v in sorted(self.histogram.items())],
             "tolerance_m_per_s": self.tolerance,
         }
 
