@@ -1,4 +1,4 @@
-"""The ``sph`` command line: ``sph run``, ``sph bench``, ``sph info``."""
+"""The ``sph`` command line: ``sph run``, ``sph scene``, ``sph bench``, ``sph info``."""
 from __future__ import annotations
 
 import argparse
@@ -17,9 +17,14 @@ def _cmd_run(args) -> int:
     except ConfigError as exc:
         print(f"sph run: {exc}", file=sys.stderr)
         return EXIT_BAD_CONFIG
-    from .simulation import run_simulation
-    rec = run_simulation(cfg, args.output, progress=args.progress, resume=args.resume,
-                         threads=args.threads)
+    from .restart import RestartError
+    from .simulation import ResumeError, run_simulation
+    try:
+        rec = run_simulation(cfg, args.output, progress=args.progress, resume=args.resume,
+                             threads=args.threads, restart_from=args.restart_from)
+    except (ResumeError, RestartError) as exc:
+        print(f"sph run: {exc}", file=sys.stderr)
+        return EXIT_BAD_CONFIG
     if rec["status"] != "completed":
         print(f"sph run: FAILED: {rec['failure']['message']}", file=sys.stderr)
         return EXIT_FAILED_RUN
@@ -44,6 +49,31 @@ def _cmd_bench(args) -> int:
             return EXIT_BAD_CONFIG
     run_bench(scenes, steps=args.steps, as_json=args.json,
               film_seconds=args.film_seconds, explicit_window=args.explicit_window)
+    return 0
+
+
+def _cmd_scene(args) -> int:
+    from .config import ConfigError, Run, load
+    try:
+        run = Run.from_config(load(args.run_file))
+    except ConfigError as exc:
+        print(f"sph scene: {exc}", file=sys.stderr)
+        return EXIT_BAD_CONFIG
+    from .scenes import build_scene
+    try:
+        scene = build_scene(run.config["scene"], run.phases, run.numerics)
+    except ValueError as exc:
+        print(f"sph scene: {exc}", file=sys.stderr)
+        return EXIT_BAD_CONFIG
+    facts = {"particles": scene.particles.n, "dp": run.numerics.dp, **scene.info}
+    print(json.dumps(facts, indent=2, default=float))
+    if args.png:
+        from .draw import draw_scene
+        title = (f"{run.config.get('name', args.run_file)}: {run.config['scene']['type']}, "
+                 f"dp = {run.numerics.dp * 1e3:g} mm, {scene.particles.n} particles, "
+                 f"slope {run.numerics.slope_deg:g} deg")
+        draw_scene(scene, run.phases, args.png, title)
+        print(f"sph scene: wrote {args.png}")
     return 0
 
 
@@ -72,6 +102,10 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
     r.add_argument("--resume", action="store_true",
                    help="continue from OUTDIR/checkpoint.nc of a killed run")
+    r.add_argument("--restart-from", metavar="STATE", default=None,
+                   help="continue from STATE (a state.nc of a finished run of the same "
+                   "flume) as a downstream segment: the bed of this run file is added, "
+                   "the surge is left as it was, and time.t_end counts from the restart")
     r.add_argument("--threads", type=int, default=None, help="numba threads (default: all)")
     r.add_argument("--progress", choices=["auto", "bar", "log", "none"], default="auto",
                    help="progress display: bar on a terminal, log lines otherwise (auto)")
@@ -92,6 +126,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="film-cap: simulated seconds timed for the explicit run, scaled "
                    "per simulated second (default 0.01)")
     b.set_defaults(func=_cmd_bench)
+
+    c = sub.add_parser("scene", help="build a run's initial scene and describe or draw it",
+                       description="Build the initial particles of a run file without "
+                       "running it: print the scene's facts (particle counts, the "
+                       "dimensions as rounded to the lattice) and, with --png, draw the "
+                       "layout coloured by phase with a scale. Exit code 2: invalid run "
+                       "file or impossible scene.")
+    c.add_argument("run_file", help="YAML run file")
+    c.add_argument("--png", metavar="FILE", help="write the layout as a PNG image")
+    c.set_defaults(func=_cmd_scene)
 
     i = sub.add_parser("info", help="versions and threading")
     i.set_defaults(func=_cmd_info)

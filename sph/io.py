@@ -46,6 +46,8 @@ FRAME_VARS = {
     "shear_rate": ("gdot", "s-1", "shear-rate norm sqrt(0.5 gdot:gdot)"),
     "stress_norm": (None, "Pa", "viscous stress norm sqrt(0.5 tau:tau)"),
     "tau_zz": ("tzz", "Pa", "bed-normal viscous normal stress"),
+    "yield_ratio": (None, "1", "viscous stress norm over the phase's yield stress "
+                    "|tau|/tau_y (> 1: yielded; NaN for a phase without yield stress)"),
     "mu_eff": ("mu", "Pa s", "effective viscosity"),
 }
 
@@ -130,6 +132,8 @@ class FrameWriter:
         fluid_ids = np.sort(pa.pid[pa.kind != KIND_WALL])
         self.ids = fluid_ids
         self.segment_start = segment_start
+        tau_y = phases.tau_y[pa.by_pid("phase")[fluid_ids]]
+        self.inv_tau_y = np.where(tau_y > 0.0, 1.0 / np.where(tau_y > 0.0, tau_y, 1.0), np.nan)
         if resume_at is not None and self.part.exists():
             self.ds = netCDF4.Dataset(self.part, "a")
             self.index = int(resume_at)
@@ -171,9 +175,12 @@ class FrameWriter:
         ds["dt"][k] = dt
         ds["step"][k] = step
         gone = pa.by_pid("kind")[ids] == KIND_OUT
+        tau = stress_norm(pa.by_pid("txx"), pa.by_pid("txz"), pa.by_pid("tzz"))[ids]
         for name, (src, _, _) in FRAME_VARS.items():
-            if src is None:
-                a = stress_norm(pa.by_pid("txx"), pa.by_pid("txz"), pa.by_pid("tzz"))[ids]
+            if name == "stress_norm":
+                a = tau
+            elif name == "yield_ratio":
+                a = tau * self.inv_tau_y
             else:
                 a = pa.by_pid(src)[ids]
             a = a.astype(np.float32)

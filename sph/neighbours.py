@@ -90,15 +90,23 @@ def cell_keys(x, z, kind, x0, z0, csx, csz, ncx, ncz, keys):
 
 
 @kernel
-def counting_sort(keys, nkeys, counts, perm):
-    """Stable counting sort: ``perm`` lists slots by key; ``counts`` becomes cell starts."""
+def counting_sort(keys, pid, nkeys, counts, perm):
+    """Counting sort by (key, particle id): ``perm`` lists slots by key and, within a
+    key, by id; ``counts`` becomes cell starts. The order depends on the positions and
+    ids only, not on the slots' previous order, so a run restarted from a saved state
+    lists its particles exactly as the run that saved it does after a rebuild."""
+    n = keys.shape[0]
     counts[:] = 0
-    for i in range(keys.shape[0]):
+    for i in range(n):
         counts[keys[i] + 1] += 1
     for c in range(nkeys):
         counts[c + 1] += counts[c]
     cursor = counts[:nkeys].copy()
-    for i in range(keys.shape[0]):
+    slot_of = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        slot_of[pid[i]] = i
+    for q in range(n):
+        i = slot_of[q]
         k = keys[i]
         perm[cursor[k]] = i
         cursor[k] += 1
@@ -181,7 +189,7 @@ class NeighbourList:
         """Re-sort ``pa`` by cell and rebuild the list from its current positions."""
         g = self.grid
         self._keys(pa)
-        counting_sort(self.keys, g.ncells + 1, self.cell_start, self.perm)
+        counting_sort(self.keys, pa.pid, g.ncells + 1, self.cell_start, self.perm)
         pa.permute(self.perm)
         self._keys(pa)          # keys now ascend with the slot
         self._fill(pa.x, pa.z, pa.kind)
@@ -192,12 +200,12 @@ class NeighbourList:
     def restore(self, pa) -> None:
         """Rebuild the list exactly as it was built at ``(xref, zref)`` (a resumed run).
 
-        The slots must be in the order they had then (checkpoints keep it), so the stable
-        sort is the identity and every row lists the same neighbours in the same order.
+        The slots must be in the order they had then (checkpoints keep it), so the sort
+        is the identity and every row lists the same neighbours in the same order.
         """
         g = self.grid
         cell_keys(pa.xref, pa.zref, pa.kind, g.x0, g.z0, g.csx, g.csz, g.ncx, g.ncz, self.keys)
-        counting_sort(self.keys, g.ncells + 1, self.cell_start, self.perm)
+        counting_sort(self.keys, pa.pid, g.ncells + 1, self.cell_start, self.perm)
         if not np.array_equal(self.perm, np.arange(pa.n, dtype=self.perm.dtype)):
             raise ValueError("checkpoint slots are not in neighbour-list order")
         self._fill(pa.xref, pa.zref, pa.kind)

@@ -11,7 +11,9 @@ it.
 """
 from __future__ import annotations
 
+import json
 import logging
+import math
 import sys
 import time
 from pathlib import Path
@@ -58,40 +60,88 @@ class _Progress:
             self.bar.close()
 
 
+class ResumeError(ValueError):
+    """A checkpoint that must not be used (corrupt, or from another run or code)."""
+
+
+def _read_checkpoint(path: Path, config: dict):
+    """The checkpoint's state, refused unless it is this run's, by this code."""
+    try:
+        pa, t0, steps0, attrs = read_state(path)
+        saved = json.loads(attrs["run_config"])
+        frames = int(attrs["frames_written"])
+    except (OSError, KeyError, ValueError, RuntimeError) as exc:
+        raise ResumeError(f"{path}: corrupt or unreadable checkpoint ({exc}); delete it "
+                          "to start afresh") from None
+    if saved != json.loads(json.dumps(config, sort_keys=True)):
+        keys = sorted(k for k in set(saved) | set(config) if saved.get(k) != config.get(k))
+        raise ResumeError(f"{path}: checkpoint of another run file (differs in: "
+                          f"{', '.join(keys)}); refusing to resume")
+    if attrs.get("code_version") != code_version():
+        raise ResumeError(f"{path}: checkpoint written by sph {attrs.get('code_version')}, "
+                          f"this is sph {code_version()}; refusing to resume (results "
+                          "would not repeat)")
+    return pa, t0, steps0, frames, attrs
+
+
+def _front(pa, phase: int = 0) -> float:
+    """x of the frontmost live fluid particle of ``phase`` (science.md's front)."""
+    m = (pa.kind == 0) & (pa.phase == phase)
+    return float(pa.x[m].max()) if m.any() else -math.inf
+
+
 def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
-                   resume: bool = False, threads: int | None = None) -> dict:
-    """Run the resolved ``config`` into ``outdir``; returns the ``run.json`` record."""
+                   resume: bool = False, threads: int | None = None,
+                   restart_from: str | Path | None = None) -> dict:
+    """Run the resolved ``config`` into ``outdir``; returns the ``run.json`` record.
+
+    ``restart_from``: a ``state.nc`` to continue from as a downstream segment
+    (`sph.restart`): its time goes on, the segment clock starts there and
+    ``time.t_end`` counts from it. Raises `ResumeError` / `sph.restart.RestartError`
+    for a checkpoint or state that must not be used (nothing is written then)."""
     if threads:
         numba.set_num_threads(int(threads))
     outdir = Path(outdir)
-    outdir.mkdir(parents=True, exist_ok=True)
     run = Run.from_config(config)
     tcfg = config["time"]
     t_end, dt_out = float(tcfg["t_end"]), float(tcfg["output_interval"])
+    segment_start = float(tcfg["segment_start"])
+    stop_x = tcfg.get("stop_at_front_x")
     ckpt_path = outdir / "checkpoint.nc"
 
     frames_done = 0
     restored = False
+    restart_info = {}
+    if restart_from is not None:
+        from .restart import restart_particles
+        pa_r, t_r, steps_r, scene, _ = restart_particles(restart_from, config, run)
+        segment_start = t_r
+        t_end = t_r + t_end
+        restart_info = {"restart_from": str(restart_from), "restart_time": t_r}
     if resume and ckpt_path.exists():
-        pa, t0, steps0, attrs = read_state(ckpt_path)
-        frames_done = int(attrs["frames_written"])
+        pa, t0, steps0, frames_done, attrs = _read_checkpoint(ckpt_path, config)
         restored = True
-        scene = build_scene(config["scene"], run.phases, run.numerics)
+        if restart_from is None:
+            scene = build_scene(config["scene"], run.phases, run.numerics)
         log.info("resuming from %s at t = %.6g s", ckpt_path, t0)
+    elif restart_from is not None:
+        pa, t0, steps0 = pa_r, t_r, steps_r
+        log.info("restarting from %s at t = %.6g s", restart_from, t0)
     else:
         scene = build_scene(config["scene"], run.phases, run.numerics)
         pa, t0, steps0 = scene.particles, 0.0, 0
+    outdir.mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
     stepper = Stepper(pa, run.phases, run.numerics, scene.domain, t=t0, steps=steps0,
                       restored=restored)
     compile_s = time.perf_counter() - wall0
     writer = FrameWriter(outdir / "frames.nc", stepper.pa, run.phases, config,
-                         float(tcfg["segment_start"]),
-                         resume_at=frames_done if frames_done else None)
+                         segment_start, resume_at=frames_done if frames_done else None)
     record = {
         "status": "running", "code_version": code_version(), "config": config,
         "particles": int(stepper.pa.n), "fluid_particles": stepper.n_fluid,
         "threads": numba.get_num_threads(), "threading_layer": None,
+        "scene": scene.info, "segment_start": segment_start, **restart_info,
     }
     if frames_done == 0:
         writer.write(stepper.t, stepper.pa, 0.0, stepper.steps)
@@ -101,12 +151,19 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
     steps_at_start = stepper.steps
     last_ckpt = time.perf_counter()
     failure = None
-    n_frame = round(stepper.t / dt_out)
+    event = None
+    n_frame = round((stepper.t - segment_start) / dt_out)
     try:
-        while stepper.t < t_end - 1e-12 * max(1.0, t_end):
-            t_next = min((n_frame + 1) * dt_out, t_end)
+        while stepper.t < t_end - 1e-12 * max(1.0, t_end) and event is None:
+            t_next = min(segment_start + (n_frame + 1) * dt_out, t_end)
             while stepper.t < t_next - 1e-12 * max(1.0, t_next):
                 stepper.advance(t_next)
+                if stop_x is not None and _front(stepper.pa) >= stop_x:
+                    event = {"event": f"surge front reached x = {stop_x} m",
+                             "event_time": float(stepper.t),
+                             "front_x": _front(stepper.pa)}
+                    log.info("%s at t = %.6g s", event["event"], stepper.t)
+                    break
             n_frame += 1
             writer.write(stepper.t, stepper.pa, stepper.last_dt, stepper.steps)
             last_good = (stepper.pa.copy(), stepper.t, stepper.steps)
@@ -140,6 +197,10 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
     if failure is None:
         record["status"] = "completed"
         state = (stepper.pa, stepper.t, stepper.steps)
+        if event is not None:
+            record.update(event)
+        elif stop_x is not None:
+            record["event"] = f"t_end reached before the surge front reached x = {stop_x} m"
     else:
         record.update({"status": "failed", "failure": {
             "guard": failure.guard, "time": failure.time, "particle": failure.particle,
@@ -148,7 +209,10 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         log.error("run failed: %s", failure)
     writer.close()
     write_state(outdir / "state.nc", state[0], state[1], state[2], config,
-                {"status": record["status"]})
+                {"status": record["status"], "segment_start": segment_start,
+                 **({"event": event["event"], "event_time": event["event_time"]}
+                    if event and failure is None else {}),
+                 **restart_info})
     write_json(outdir / "run.json", record)
     if ckpt_path.exists():
         ckpt_path.unlink()

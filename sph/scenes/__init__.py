@@ -1,11 +1,14 @@
 """Scene builders: each turns the ``scene`` block of a run file into particles and a domain.
 
-A builder is ``build(params, phases, numerics) -> Scene``. Validation scenes live in
-`sph.scenes.validation`; geometry helpers (fluid lattices, wall layers, hydrostatic
+A builder is ``build(params, phases, numerics) -> Scene``. The study's flume is
+`sph.scenes.flume`; validation scenes live in `sph.scenes.validation`; geometry helpers (fluid lattices, wall layers, hydrostatic
 start) in `sph.scenes.geometry`.
 """
+from .flume import flume
 from .geometry import Scene
-from .validation import BUILDERS
+from .validation import BUILDERS as _VALIDATION
+
+BUILDERS = {**_VALIDATION, "flume": flume}
 
 __all__ = ["Scene", "BUILDERS", "build_scene"]
 

@@ -1,0 +1,93 @@
+"""Downstream segments restarted from a saved state (science.md section 3).
+
+`restart_particles` takes the ``state.nc`` of a finished run (the dam-break segment) and
+the resolved run file of a downstream segment (a ``flume`` with its bed), and returns
+the particles to continue with: every surge particle of the state as it was (positions,
+velocities, densities, stresses, accelerations, the implicit solver's last increment:
+every persistent array), the walls of the new scene (the bed recess included) and its
+bed particles, which lie downstream of the front and start at rest with hydrostatic
+densities. No surge particle is moved; ids of surge particles are kept, bed and wall
+particles are numbered after them.
+
+The two run files must describe the same flume and resolution: everything but the bed
+(``bed_depth``, the bed phase) must match, or the restart is refused with the keys that
+differ.
+"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+
+from .io import read_state
+from .particles import (KIND_FLUID, KIND_WALL, PERSISTENT_FLOAT, PERSISTENT_INT,
+                        Particles)
+from .scenes import build_scene
+
+# scene keys that may differ between the dam-break segment and a downstream one
+BED_KEYS = ("bed_depth",)
+
+
+class RestartError(ValueError):
+    """The state cannot be continued with this run file (the message says why)."""
+
+
+def _mismatches(old: dict, new: dict) -> list[str]:
+    out = []
+    so, sn = old["scene"], new["scene"]
+    if sn.get("type") != "flume" or so.get("type") != "flume":
+        out.append("scene.type: both runs must be 'flume' scenes")
+    for key in sorted(set(so) | set(sn)):
+        if key not in BED_KEYS and so.get(key) != sn.get(key):
+            out.append(f"scene.{key}: {so.get(key)!r} in the state, {sn.get(key)!r} here")
+    for key in ("dp", "h_over_dp", "c0", "gamma"):
+        if old["numerics"][key] != new["numerics"][key]:
+            out.append(f"numerics.{key}: {old['numerics'][key]!r} in the state, "
+                       f"{new['numerics'][key]!r} here")
+    if old["gravity"] != new["gravity"]:
+        out.append(f"gravity: {old['gravity']} in the state, {new['gravity']} here")
+    if old["phases"][0] != new["phases"][0]:
+        out.append("phases.0 (the surge): differs from the state's")
+    return out
+
+
+def restart_particles(state_path, config: dict, run) -> tuple[Particles, float, int, object,
+                                                               dict]:
+    """Particles, time, steps, scene and the state's attributes for a restart."""
+    try:
+        old_pa, t0, steps0, attrs = read_state(state_path)
+        old_cfg = json.loads(attrs["run_config"])
+    except (OSError, KeyError, ValueError) as exc:
+        raise RestartError(f"{state_path}: not a readable sph state file ({exc})") from None
+    problems = _mismatches(old_cfg, config)
+    if problems:
+        raise RestartError(f"{state_path} does not continue into this run file:\n"
+                           + "\n".join(f"  - {p}" for p in problems))
+    scene = build_scene(config["scene"], run.phases, run.numerics)
+    new = scene.particles
+    keep = old_pa.kind != KIND_WALL                      # surge (fluid and left ones)
+    surge = {k: getattr(old_pa, k)[keep] for k in PERSISTENT_FLOAT + PERSISTENT_INT}
+    ns = int(keep.sum())
+    if not np.array_equal(np.sort(surge["pid"]), np.arange(ns)):
+        raise RestartError(f"{state_path}: surge particle ids are not 0..{ns - 1}")
+    bed = (new.kind == KIND_FLUID) & (new.phase >= 1)
+    wall = new.kind == KIND_WALL
+    info = scene.info
+    lb, hb = info["bed_length"], info["bed_depth"]
+    live = surge["kind"] == KIND_FLUID
+    inside = live & (surge["x"] > -0.5 * run.numerics.dp) & (surge["x"] < lb) & (surge["z"] < 0)
+    if hb > 0.0 and np.any(inside):
+        raise RestartError("surge particles lie inside the bed recess; the state must end "
+                           "before the front reaches the bed")
+    order = np.argsort(surge["pid"])
+    arrays = {}
+    for k in PERSISTENT_FLOAT + PERSISTENT_INT:
+        arrays[k] = np.concatenate([surge[k][order], getattr(new, k)[bed],
+                                    getattr(new, k)[wall]])
+    n_b, n_w = int(bed.sum()), int(wall.sum())
+    arrays["pid"] = np.arange(ns + n_b + n_w, dtype=np.int32)
+    pa = Particles.from_arrays(**arrays)
+    info = {**info, "restart_from": str(state_path), "restart_time": t0,
+            "surge_particles": ns, "bed_particles": n_b, "wall_particles": n_w}
+    scene.info = info
+    return pa, t0, steps0, scene, attrs

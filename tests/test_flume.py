@@ -1,0 +1,258 @@
+"""The flume (geometry.md, science.md section 3): layout, start at rest, the dam-break
+segment's event stop, downstream restarts and checkpoint refusal. Coarse lattices keep
+these fast; the physics of the solver is validated elsewhere."""
+from __future__ import annotations
+
+import copy
+import json
+import math
+import subprocess
+import sys
+
+import netCDF4
+import numpy as np
+import pytest
+
+from sph import exact
+from sph.config import Run, validate
+from sph.integrate import Stepper
+from sph.io import write_state
+from sph.particles import (KIND_FLUID, KIND_WALL, PERSISTENT_FLOAT, PERSISTENT_INT,
+                           Particles)
+from sph.restart import RestartError, restart_particles
+from sph.scenes import build_scene
+from sph.simulation import ResumeError, run_simulation
+
+SURGE = {"name": "surge", "tau_y": 58.0, "k": 35.0, "n": 0.33, "mu_reg": 1e4}
+
+
+def flume_cfg(dp=0.008, bed_depth=0.0, tau_b=98.0, **scene):
+    cfg = {
+        "name": "flume-test",
+        "scene": {"type": "flume", "x_gate": -0.4, "bed_length": 0.1, "runout_length": 0.1,
+                  "bed_depth": bed_depth, **scene},
+        "phases": [dict(SURGE), {"name": "bed", "tau_y": tau_b, "k": 35.0, "n": 0.33,
+                                 "mu_reg": 1e4}],
+        "gravity": {"g": 9.81, "slope_deg": 20.0},
+        "numerics": {"dp": dp, "c0": 20.0},
+        "time": {"t_end": 0.05, "output_interval": 0.01},
+    }
+    return validate(cfg)
+
+
+def _stepper(cfg):
+    run = Run.from_config(cfg)
+    sc = build_scene(cfg["scene"], run.phases, run.numerics)
+    return Stepper(sc.particles, run.phases, run.numerics, sc.domain), sc
+
+
+def test_layout_matches_geometry_md():
+    cfg = flume_cfg(dp=0.004, bed_depth=0.012, x_gate=-1.05, bed_length=0.3,
+                    runout_length=0.3)
+    st, sc = _stepper(cfg)                 # the guards pass on the initial state
+    info = sc.info
+    # reservoir: 0.05 m2 below a lab-horizontal surface, 0.198 m deep at the gate and
+    # 0.052 m at the back wall (geometry.md); the lattice resolves the area to ~dp/depth
+    assert abs(info["depth_at_gate"] - 0.198) < 1e-3
+    assert abs(info["depth_at_back_wall"] - 0.052) < 1e-3
+    pa = st.pa
+    surge = (pa.kind == KIND_FLUID) & (pa.phase == 0)
+    bed = (pa.kind == KIND_FLUID) & (pa.phase == 1)
+    assert abs(surge.sum() * 0.004**2 / 0.05 - 1.0) < 0.02
+    assert bed.sum() == round(0.3 / 0.004) * round(0.012 / 0.004)
+    assert pa.z[bed].max() < 0.0 < pa.z[surge].min()
+    # no fluid particle behind a wall surface; all half a spacing or more from the
+    # nearest one but the bed's two corner particles, which see the recess edges'
+    # diagonal (corner) normals at distance 0
+    ws = pa.wall_s[pa.kind == KIND_FLUID]
+    assert ws.min() >= -1e-12
+    assert np.count_nonzero(ws < 0.5 * 0.004 - 1e-12) == 2
+    # the outflow is at the end of the runout
+    assert sc.domain.outflow_x == pytest.approx(0.6)
+
+
+def test_scene_png_and_impossible_scene(tmp_path):
+    import yaml
+    good = flume_cfg()
+    f = tmp_path / "flume.yaml"
+    f.write_text(yaml.safe_dump({k: good[k] for k in ("scene", "phases", "gravity",
+                                                       "numerics", "time")}))
+    png = tmp_path / "flume.png"
+    r = subprocess.run([sys.executable, "-m", "sph", "scene", str(f), "--png", str(png)],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert json.loads(r.stdout.split("sph scene:")[0])["surge_particles"] > 0
+    bad = yaml.safe_load(f.read_text())
+    bad["scene"]["x_gate"] = 0.2
+    f.write_text(yaml.safe_dump(bad))
+    r = subprocess.run([sys.executable, "-m", "sph", "scene", str(f)], capture_output=True,
+                       text=True)
+    assert r.returncode == 2 and "x_gate" in r.stderr
+
+
+# --------------------------------------------------------------------------------------
+# Start at rest: the bed alone (validation.md section 2.1)
+# --------------------------------------------------------------------------------------
+
+def _bed_only(gs: float):
+    hb, theta, dp = 0.012, 20.0, 0.002
+    tau_b = gs * 1000.0 * 9.81 * math.sin(math.radians(theta)) * hb
+    cfg = flume_cfg(dp=dp, bed_depth=hb, tau_b=tau_b, x_gate=-0.1)
+    cfg["numerics"]["c0"] = 5.0            # >= 10 sqrt(g h_b): the bed moves at < 1 mm/s
+    run = Run.from_config(cfg)
+    sc = build_scene(cfg["scene"], run.phases, run.numerics)
+    pa = sc.particles
+    # no surge, and no walls far upstream of the bed (they would only cost time)
+    keep = ~((pa.kind == KIND_FLUID) & (pa.phase == 0)) & (pa.x > -0.02)
+    arrays = {k: getattr(pa, k)[keep] for k in PERSISTENT_FLOAT + PERSISTENT_INT}
+    arrays["pid"] = np.arange(keep.sum(), dtype=np.int32)
+    st = Stepper(Particles.from_arrays(**arrays), run.phases, run.numerics, sc.domain)
+    return st, dp, hb, tau_b
+
+
+def _yielded_fraction(st, tau_b):
+    pa = st.pa
+    fl = pa.kind == KIND_FLUID
+    tau = np.sqrt(0.5 * (pa.txx**2 + pa.tzz**2) + pa.txz**2)[fl]
+    return float((tau > tau_b).mean())
+
+
+def test_strong_bed_starts_at_rest():
+    # G_s = 2 (12 mm, tau_y = 80.5 Pa): the ideal law is static and the capped law only
+    # creeps, 2.4e-5 m/s at the surface for mu_reg = 1e4, i.e. 0.024 dp in 2 s; the
+    # brief's tolerance is 0.1 dp. Hydrostatic densities for the tilted gravity mean no
+    # settling. Measured: 0.038 dp in 2 s; 0.7 % of the particles (a few at the recess
+    # edges, where the corner walls distort the SPH gradient) read a stress above tau_y.
+    st, dp, hb, tau_b = _bed_only(2.0)
+    x0, z0 = st.pa.by_pid("x"), st.pa.by_pid("z")
+    while st.t < 2.0 - 1e-12:
+        st.advance(2.0)
+    fl = st.pa.by_pid("kind") == KIND_FLUID
+    disp = np.hypot(st.pa.by_pid("x") - x0, st.pa.by_pid("z") - z0)[fl]
+    print(f"G_s = 2: max displacement {disp.max() / dp:.4f} dp in 2 s, yielded "
+          f"{_yielded_fraction(st, tau_b):.3f}")
+    assert disp.max() < 0.1 * dp
+    assert _yielded_fraction(st, tau_b) < 0.02
+
+
+def test_weak_bed_fails_by_itself():
+    # G_s = 0.7 (tau_y = 28.2 Pa < the bed stress 40.3 Pa): the lower part of the bed
+    # yields at once and flows faster than the strong bed's creep. At this cap the capped
+    # law's film speed is only 5.1e-5 m/s (2.1 x the creep) for an infinite layer; the
+    # confined recess slumps at its ends. Measured after 0.5 s: 43 % of the bed yielded,
+    # max speed 1.0e-4 m/s. Thresholds: 20 % and 2 x the creep speed.
+    st, dp, hb, tau_b = _bed_only(0.7)
+    while st.t < 0.5 - 1e-12:
+        st.advance(0.5)
+    fl = st.pa.kind == KIND_FLUID
+    vmax = float(np.hypot(st.pa.u[fl], st.pa.w[fl]).max())
+    creep = exact.creep_speed(hb, 20.0, 1e4, 1000.0)
+    frac = _yielded_fraction(st, tau_b)
+    print(f"G_s = 0.7: yielded {frac:.3f}, max speed {vmax:.2e} m/s, creep {creep:.2e}")
+    assert frac > 0.2
+    assert vmax > 2.0 * creep
+
+
+# --------------------------------------------------------------------------------------
+# Dam-break segment and downstream restarts (science.md section 3)
+# --------------------------------------------------------------------------------------
+
+STOP_X = -0.3  # 0.1 m below the test gate at -0.4 m
+
+
+def test_dambreak_segment_stops_on_the_front_event(tmp_path):
+    cfg = flume_cfg()
+    cfg["time"].update(t_end=2.0, stop_at_front_x=STOP_X)
+    rec = run_simulation(cfg, tmp_path / "db", progress="none")
+    assert rec["status"] == "completed"
+    te = rec["event_time"]
+    assert 0.0 < te < 2.0 and rec["front_x"] >= STOP_X
+    with netCDF4.Dataset(tmp_path / "db" / "state.nc") as ds:
+        assert ds.getncattr("event_time") == te == ds.getncattr("time")
+        assert "front reached" in ds.getncattr("event")
+        x = ds["x"][:][(ds["kind"][:] == KIND_FLUID) & (ds["phase"][:] == 0)]
+        assert x.max() >= STOP_X
+    with netCDF4.Dataset(tmp_path / "db" / "frames.nc") as ds:
+        assert ds["time"][-1] == te                   # a last frame at the event
+
+
+def _to_event(cfg):
+    st, _ = _stepper(cfg)
+    while True:
+        st.advance()
+        fl = (st.pa.kind == KIND_FLUID) & (st.pa.phase == 0)
+        if st.pa.x[fl].max() >= STOP_X:
+            return st
+
+
+def test_restart_without_bed_continues_bitwise(tmp_path):
+    # h_b = 0: the restarted segment must continue exactly as the dam-break run itself
+    # does (after a neighbour-list rebuild, which the restart implies; rows are ordered
+    # by cell and particle id, so that rebuild gives the same list in both).
+    cfg = flume_cfg()
+    st = _to_event(cfg)
+    write_state(tmp_path / "state.nc", st.pa, st.t, st.steps, cfg)
+    down = copy.deepcopy(cfg)
+    run = Run.from_config(down)
+    pa, t0, steps0, scene, _ = restart_particles(tmp_path / "state.nc", down, run)
+    assert t0 == st.t and steps0 == st.steps
+    re = Stepper(pa, run.phases, run.numerics, scene.domain, t=t0, steps=steps0)
+    fl = st.pa.by_pid("kind") == KIND_FLUID
+    # the surge at the restart is the dam break's, velocity profile included
+    for name in ("x", "z", "u", "w", "rho"):
+        assert np.array_equal(re.pa.by_pid(name)[fl], st.pa.by_pid(name)[fl])
+    st._force_rebuild = True
+    for _ in range(30):
+        st.advance()
+        re.advance()
+    for name in ("x", "z", "u", "w", "rho", "p"):
+        assert np.array_equal(re.pa.by_pid(name)[fl], st.pa.by_pid(name)[fl]), name
+    assert re.t == st.t
+
+
+def test_restart_adds_the_bed_without_moving_the_surge(tmp_path):
+    cfg = flume_cfg()
+    st = _to_event(cfg)
+    write_state(tmp_path / "state.nc", st.pa, st.t, st.steps, cfg)
+    down = flume_cfg(bed_depth=0.024)
+    down["time"]["t_end"] = 0.01
+    rec = run_simulation(down, tmp_path / "down", progress="none",
+                         restart_from=tmp_path / "state.nc")
+    assert rec["status"] == "completed"
+    assert rec["segment_start"] == st.t and rec["time"] == pytest.approx(st.t + 0.01)
+    assert rec["scene"]["bed_particles"] == round(0.1 / 0.008) * 3
+    with netCDF4.Dataset(tmp_path / "down" / "frames.nc") as ds:
+        ids = ds["particle"][:]
+        surge = ds["phase"][:] == 0
+        x0 = ds["x"][0, :]
+        assert ds["t_segment"][0] == 0.0 and ds["time"][0] == st.t
+    # the first frame is the state itself: no surge particle moved
+    ref = st.pa.by_pid("x")
+    np.testing.assert_array_equal(x0[surge], ref[ids[surge]].astype(np.float32))
+
+
+def test_restart_refuses_another_flume(tmp_path):
+    cfg = flume_cfg()
+    st, _ = _stepper(cfg)
+    write_state(tmp_path / "state.nc", st.pa, st.t, st.steps, cfg)
+    other = flume_cfg(dp=0.01)
+    with pytest.raises(RestartError, match="numerics.dp"):
+        restart_particles(tmp_path / "state.nc", other, Run.from_config(other))
+
+
+def test_resume_refuses_foreign_or_corrupt_checkpoints(tmp_path):
+    cfg = flume_cfg()
+    st, _ = _stepper(cfg)
+    out = tmp_path / "run"
+    out.mkdir()
+    other = copy.deepcopy(cfg)
+    other["numerics"]["c0"] = 25.0
+    write_state(out / "checkpoint.nc", st.pa, st.t, st.steps, other,
+                {"frames_written": 1}, slot_order=True)
+    with pytest.raises(ResumeError, match="another run file"):
+        run_simulation(cfg, out, progress="none", resume=True)
+    (out / "checkpoint.nc").write_bytes(b"not a netCDF file")
+    with pytest.raises(ResumeError, match="corrupt"):
+        run_simulation(cfg, out, progress="none", resume=True)
+    assert not (out / "run.json").exists()
