@@ -20,8 +20,7 @@ import json
 import numpy as np
 
 from .io import read_state
-from .particles import (KIND_FLUID, KIND_WALL, PERSISTENT_FLOAT, PERSISTENT_INT,
-                        Particles)
+from .particles import KIND_FLUID, KIND_WALL, PERSISTENT_FLOAT, PERSISTENT_INT, Particles
 from .scenes import build_scene
 
 # scene keys that may differ between the dam-break segment and a downstream one

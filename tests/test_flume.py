@@ -17,8 +17,7 @@ from sph import exact
 from sph.config import Run, validate
 from sph.integrate import Stepper
 from sph.io import write_state
-from sph.particles import (KIND_FLUID, KIND_WALL, PERSISTENT_FLOAT, PERSISTENT_INT,
-                           Particles)
+from sph.particles import KIND_FLUID, PERSISTENT_FLOAT, PERSISTENT_INT, Particles
 from sph.restart import RestartError, restart_particles
 from sph.scenes import build_scene
 from sph.simulation import ResumeError, run_simulation

@@ -1,8 +1,8 @@
 """Scene builders: each turns the ``scene`` block of a run file into particles and a domain.
 
 A builder is ``build(params, phases, numerics) -> Scene``. The study's flume is
-`sph.scenes.flume`; validation scenes live in `sph.scenes.validation`; geometry helpers (fluid lattices, wall layers, hydrostatic
-start) in `sph.scenes.geometry`.
+`sph.scenes.flume`; validation scenes live in `sph.scenes.validation`; geometry helpers
+(fluid lattices, wall layers, hydrostatic start) in `sph.scenes.geometry`.
 """
 from .flume import flume
 from .geometry import Scene

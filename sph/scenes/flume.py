@@ -47,7 +47,7 @@ def _nearest_on_polyline(px, pz, poly):
     best_d2 = np.full(px.shape, np.inf)
     qx = np.zeros_like(px)
     qz = np.zeros_like(pz)
-    for (ax, az), (bx, bz) in zip(poly[:-1], poly[1:]):
+    for (ax, az), (bx, bz) in zip(poly[:-1], poly[1:], strict=True):
         ex, ez = bx - ax, bz - az
         L2 = ex * ex + ez * ez
         t = np.clip(((px - ax) * ex + (pz - az) * ez) / L2, 0.0, 1.0)
@@ -153,7 +153,7 @@ def flume(params: dict, phases: PhaseTable, num: Numerics) -> Scene:
     phase = np.concatenate([np.zeros(nf_s, int), np.ones(nf_b, int), np.zeros(nw, int)])
     fp = np.concatenate([sp, bp])
     rho_f = np.array([tait_density(pp, phases.rho0[ph], num.c0, num.gamma)
-                      for pp, ph in zip(fp, phase[: nf_s + nf_b])])
+                      for pp, ph in zip(fp, phase[: nf_s + nf_b], strict=True)])
     rho = np.concatenate([rho_f, np.full(nw, phases.rho0[0])])
     zeros_f = np.zeros(nf_s + nf_b)
     pa = Particles.from_arrays(
