@@ -1,4 +1,5 @@
-"""The ``sph`` command line: ``sph run``, ``sph scene``, ``sph bench``, ``sph info``."""
+"""The ``sph`` command line: ``sph run``, ``sph scene``, ``sph export-vtk``, ``sph bench``,
+``sph info``."""
 from __future__ import annotations
 
 import argparse
@@ -77,6 +78,17 @@ def _cmd_scene(args) -> int:
     return 0
 
 
+def _cmd_export_vtk(args) -> int:
+    from .vtk import export_vtk
+    try:
+        pvd = export_vtk(args.outdir)
+    except FileNotFoundError as exc:
+        print(f"sph export-vtk: {exc}", file=sys.stderr)
+        return EXIT_BAD_CONFIG
+    print(f"sph export-vtk: wrote {pvd} (open it in ParaView)")
+    return 0
+
+
 def _cmd_info(args) -> int:
     import numba
     import numpy
@@ -136,6 +148,13 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("run_file", help="YAML run file")
     c.add_argument("--png", metavar="FILE", help="write the layout as a PNG image")
     c.set_defaults(func=_cmd_scene)
+
+    v = sub.add_parser("export-vtk", help="write a run's frames as a ParaView series",
+                       description="Write OUTDIR/frames.nc as OUTDIR/vtk/frame_*.vtu "
+                       "(points with every frame variable) and OUTDIR/vtk/frames.pvd, "
+                       "the time series ParaView opens.")
+    v.add_argument("outdir", help="output folder of `sph run`")
+    v.set_defaults(func=_cmd_export_vtk)
 
     i = sub.add_parser("info", help="versions and threading")
     i.set_defaults(func=_cmd_info)

@@ -130,15 +130,40 @@ def _cross_checks(cfg: dict) -> list[str]:
     return out
 
 
-def load(path: str | Path) -> dict:
-    """Read and validate a YAML run file; returns the resolved configuration."""
-    path = Path(path)
+def _read_yaml(path: Path, source: str):
     try:
-        raw = yaml.safe_load(path.read_text())
+        return yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
-        raise ConfigError(str(path), [f"not valid YAML: {exc}"]) from None
+        raise ConfigError(source, [f"not valid YAML: {exc}"]) from None
     except OSError as exc:
-        raise ConfigError(str(path), [f"cannot read: {exc.strerror}"]) from None
+        raise ConfigError(source, [f"cannot read {path}: {exc.strerror}"]) from None
+
+
+def merge(base: dict, over: dict) -> dict:
+    """Deep merge of mappings: ``over`` wins; lists and scalars are replaced whole."""
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        out[k] = merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) \
+            else copy.deepcopy(v)
+    return out
+
+
+def load(path: str | Path) -> dict:
+    """Read and validate a YAML run file; returns the resolved configuration.
+
+    A top-level ``preset: FILE`` (a path relative to the run file) is read first and
+    the run file merged over it (`merge`); the resolved configuration keeps the
+    preset's path under ``preset`` and its values in place."""
+    path = Path(path)
+    raw = _read_yaml(path, str(path))
+    if isinstance(raw, dict) and "preset" in raw:
+        preset_path = (path.parent / str(raw["preset"])).resolve()
+        preset = _read_yaml(preset_path, f"{path}: preset")
+        if not isinstance(preset, dict) or "preset" in preset:
+            raise ConfigError(str(path), [f"key 'preset': {raw['preset']!r} must name a "
+                                          "mapping of run-file keys (no nested preset)"])
+        raw = merge(preset, raw)
+        raw["preset"] = str(raw["preset"])
     return validate(raw, str(path))
 
 

@@ -19,6 +19,7 @@ import contextlib
 import datetime as _dt
 import json
 import os
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -134,7 +135,12 @@ class FrameWriter:
         self.segment_start = segment_start
         tau_y = phases.tau_y[pa.by_pid("phase")[fluid_ids]]
         self.inv_tau_y = np.where(tau_y > 0.0, 1.0 / np.where(tau_y > 0.0, tau_y, 1.0), np.nan)
-        if resume_at is not None and self.part.exists():
+        self.snapshot_path = self.path.with_name(self.path.name + ".ckpt")
+        if resume_at is not None and (self.snapshot_path.exists() or self.part.exists()):
+            # the copy taken with the checkpoint: a kill may have left the live file
+            # half-written
+            if self.snapshot_path.exists():
+                shutil.copyfile(self.snapshot_path, self.part)
             self.ds = netCDF4.Dataset(self.part, "a")
             self.index = int(resume_at)
             return
@@ -191,10 +197,19 @@ class FrameWriter:
     def sync(self) -> None:
         self.ds.sync()
 
+    def snapshot(self) -> None:
+        """Flush and keep a copy of the frames so far (taken with each checkpoint), from
+        which `--resume` continues whatever state a kill left the live file in."""
+        self.ds.sync()
+        with atomic_path(self.snapshot_path) as tmp:
+            shutil.copyfile(self.part, tmp)
+
     def close(self, finalise: bool = True) -> None:
         self.ds.close()
         if finalise:
             os.replace(self.part, self.path)
+            if self.snapshot_path.exists():
+                self.snapshot_path.unlink()
 
 
 def write_state(path: str | Path, pa: Particles, t: float, steps: int, config: dict,

@@ -169,7 +169,7 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
             last_good = (stepper.pa.copy(), stepper.t, stepper.steps)
             bar.update(stepper.t, stepper)
             if time.perf_counter() - last_ckpt >= float(tcfg["checkpoint_interval"]):
-                writer.sync()
+                writer.snapshot()
                 write_state(ckpt_path, stepper.pa, stepper.t, stepper.steps, config,
                             {"frames_written": writer.index}, slot_order=True)
                 last_ckpt = time.perf_counter()

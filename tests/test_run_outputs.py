@@ -85,3 +85,40 @@ def test_resume_after_kill_gives_the_same_frames(tmp_path, monkeypatch, complete
         assert a["time"].shape == b["time"].shape
         for name in ("x", "z", "u", "w", "rho", "p"):
             np.testing.assert_array_equal(a[name][:], b[name][:])
+
+
+def test_resume_after_sigkill_is_bitwise(tmp_path, completed):
+    # A real kill -9 of `sph run` part-way (checkpoints at every frame), then --resume:
+    # the frames and the final state must equal the uninterrupted run's exactly.
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    cfg = tiny()
+    cfg["time"]["checkpoint_interval"] = 1e-9
+    run_file = tmp_path / "run.yaml"
+    run_file.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "o"
+    cmd = [sys.executable, "-m", "sph", "run", str(run_file), "-o", str(out),
+           "--progress", "none"]
+    proc = subprocess.Popen(cmd)
+    deadline = time.time() + 120
+    while not (out / "checkpoint.nc").exists() and time.time() < deadline:
+        time.sleep(0.005)
+    time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (out / "run.json").exists(), "the run finished before it was killed"
+    assert subprocess.run(cmd + ["--resume"]).returncode == 0
+    with netCDF4.Dataset(out / "frames.nc") as a, \
+            netCDF4.Dataset(completed / "frames.nc") as b:
+        assert a["time"].shape == b["time"].shape
+        for name in ("x", "z", "u", "w", "rho", "p"):
+            np.testing.assert_array_equal(a[name][:], b[name][:])
+    with netCDF4.Dataset(out / "state.nc") as a, \
+            netCDF4.Dataset(completed / "state.nc") as b:
+        for name in ("x", "z", "u", "w", "rho"):
+            np.testing.assert_array_equal(a[name][:], b[name][:])
+    assert not (out / "checkpoint.nc").exists() and not (out / "frames.nc.ckpt").exists()

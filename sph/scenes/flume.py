@@ -32,7 +32,7 @@ from ..particles import KIND_FLUID, KIND_WALL, Particles, PhaseTable
 from .geometry import Scene, wall_layers
 
 DEFAULTS = {
-    "x_gate": -1.15, "reservoir_length": 0.40, "reservoir_area": 0.05, "bed_length": 0.30,
+    "x_gate": -1.26, "reservoir_length": 0.40, "reservoir_area": 0.05, "bed_length": 0.30,
     "bed_depth": 0.0, "runout_length": 0.30,
 }
 
@@ -80,7 +80,8 @@ def layout(params: dict, num: Numerics) -> dict:
     if x_gate >= 0.0:
         raise ValueError(f"scene.x_gate {p['x_gate']} m must be upstream of the bed (< 0)")
     back_h = p.get("back_wall_height") or 1.5 * d_gate
-    return {"x_gate": x_gate, "x_back": x_gate - lr, "reservoir_length": lr,
+    x_gate, lr, hb, lb, x_end = (round(v, 12) for v in (x_gate, lr, hb, lb, x_end))
+    return {"x_gate": x_gate, "x_back": round(x_gate - lr, 12), "reservoir_length": lr,
             "bed_length": lb, "bed_depth": hb, "x_end": x_end, "depth_at_gate": d_gate,
             "depth_at_back_wall": d_back, "back_wall_height": back_h,
             "reservoir_area": p["reservoir_area"]}

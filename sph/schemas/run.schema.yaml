@@ -11,6 +11,9 @@ properties:
   name:
     type: string
     description: free label of the run, copied into the outputs
+  preset:
+    type: string
+    description: "a YAML file of run-file keys (path relative to the run file, e.g. ../presets/coarse.yaml) that this file is merged over; its values are in the resolved file"
   scene:
     type: object
     description: the geometry; `type` picks the builder, the other keys are its own (see $defs)
@@ -82,7 +85,7 @@ properties:
     required: [t_end]
     properties:
       t_end: {type: number, exclusiveMinimum: 0, description: "end time [s] since the start; with --restart-from, on the segment clock (seconds after the restart)"}
-      output_interval: {type: number, exclusiveMinimum: 0, default: 0.01, description: "frame interval [s]"}
+      output_interval: {type: number, exclusiveMinimum: 0, default: 0.05, description: "frame interval [s]"}
       segment_start: {type: number, default: 0.0, description: "time [s] at which this segment's clock starts (science.md section 3)"}
       checkpoint_interval: {type: number, exclusiveMinimum: 0, default: 600.0, description: "wall-clock seconds between checkpoints"}
       stop_at_front_x: {type: number, description: "end the run when the surge front (the frontmost particle of phase 0) reaches this x [m] (the dam-break segment: -0.083); the time it happened is recorded in state.nc and run.json"}
@@ -95,7 +98,7 @@ $defs:
     description: "the study's flume (geometry.md; channel frame, x = 0 the bed's upstream edge); phase 0 is the surge, phase 1 the bed. Lengths are rounded to the lattice (dp)."
     properties:
       type: {const: flume}
-      x_gate: {type: number, exclusiveMaximum: 0, default: -1.15, description: "gate position [m] (upstream of the bed, negative); calibrated so the front reaches x = -0.083 m about 2.4 s after release (README)"}
+      x_gate: {type: number, exclusiveMaximum: 0, default: -1.26, description: "gate position [m] (upstream of the bed, negative); calibrated so the front reaches x = -0.083 m about 2.4 s after release (README)"}
       reservoir_length: {type: number, exclusiveMinimum: 0, default: 0.40, description: "back wall to gate, along the floor [m]"}
       reservoir_area: {type: number, exclusiveMinimum: 0, default: 0.05, description: "surge material per unit width [m2], below a free surface horizontal in the lab"}
       back_wall_height: {type: number, exclusiveMinimum: 0, description: "[m] (default 1.5 x the depth at the gate)"}

@@ -1,0 +1,4 @@
+# Resolution preset "paper": the reference study's resolution (science.md): dp = 0.5 mm,
+# h = 1.4 mm (h/dp = 2.8, about 100 neighbours), c0 = 25 m/s; with the study's cap
+# mu_reg = 1e4 Pa s in the run file's phases. About 200 000 surge particles: a GPU job.
+numerics: {dp: 0.0005, h_over_dp: 2.8, c0: 25.0}
