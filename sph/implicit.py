@@ -21,8 +21,9 @@ with ``v*`` the velocity after the explicit forces, the viscosities ``mu_i`` (an
 wall ghosts' ``muw_i``) frozen at the state of the force evaluation (one Picard
 iteration), positions, densities and the neighbour list frozen too. The matrix is never
 formed: a product is two gather passes over the list (`visc_gradient`, `visc_apply`).
-The preconditioner is the exact 2x2 diagonal block of ``M + dt K`` per particle
-(`visc_diagonal`), which equilibrates the 10^4 spread of ``mu``.
+The preconditioner is the exact 2x2 diagonal block of ``M + dt K`` per particle (built
+in the first product's gradient pass, `visc_gradient`), which equilibrates the 10^4
+spread of ``mu``.
 
 Stopping test in velocity units: since ``M + dt K >= M``, the mass-weighted RMS error of
 the velocities is at most ``e = sqrt(sum_i |r_i|^2 / m_i / sum_i m_i)``; the solve stops
@@ -57,24 +58,45 @@ BLOCK = 256
 
 @kernel(parallel=True)
 def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, periodic,
-                  lx, beta_max, mus, binv, morris, t00, t01, t10, t11):
+                  lx, beta_max, mus, binv, morris, t00, t01, t10, t11,
+                  diag, mu, muw, mass, cx, cz, dt, d00, d01, d11):
     """Per fluid particle, the stress-like tensor ``T_i = (1/b_i) mus_i G_i^T``
     (``hybrid``, ``mus`` the transpose part's viscosity ``mut``) or ``(1/b_i) mus_i (G_i +
     G_i^T)`` (``stress``, ``mus = mu``) of the velocity field ``(pu, pw)``; wall slots
-    hold the wall velocities (zero for the homogeneous product)."""
+    hold the wall velocities (zero for the homogeneous product).
+
+    With ``diag`` the same neighbour loop also writes the inverse of the 2x2 diagonal
+    block of ``M + dt K`` (the preconditioner; once per solve). Particle ``k``'s gradient
+    depends on ``v_i`` through ``v_i (x) c_ki`` with ``c_ki = V_i grad W_ki`` (``k != i``)
+    and ``c_ii = -(sum_j V_j grad W_ij + c_i)``, so the stress part adds ``sum_k V_k
+    mus_k / b_k^2 c_ki (x) c_ki`` (``hybrid``; plus ``|c_ki|^2 I`` for ``stress``) to the
+    Morris diagonal ``sum_j k_ij I``."""
     r2max = 4.0 * h * h
     vb = dp * dp
     for i in prange(n):
         if kind[i] != KIND_FLUID:
+            if diag:
+                d00[i] = 0.0
+                d01[i] = 0.0
+                d11[i] = 0.0
             continue
         xi = x[i]
         zi = z[i]
         ui = pu[i]
         wi = pw[i]
+        bi = binv[i]
+        vi = vol[i]
+        mi = mu[i]
         g00 = 0.0
         g01 = 0.0
         g10 = 0.0
         g11 = 0.0
+        dm = 0.0
+        sx = 0.0
+        sz = 0.0
+        k00 = 0.0
+        k01 = 0.0
+        k11 = 0.0
         for k in range(nn[i]):
             j = nbr[i, k]
             dx = min_image(xi - x[j], periodic, lx)
@@ -84,19 +106,31 @@ def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, peri
                 continue
             f = wendland_f(math.sqrt(r2), h)
             if kind[j] == KIND_FLUID:
-                vf = vol[j] * f
-                du = pu[j] - ui
-                dw = pw[j] - wi
+                vj = vol[j]
+                vf = vj * f
+                if diag:
+                    bj = binv[j]
+                    if morris:
+                        dm -= vi * vf * 0.5 * (bi + bj) * pair_viscosity(mi, mu[j])
+                    sx += vf * dx
+                    sz += vf * dz
+                    # c_ji = V_i grad W_ji = -V_i grad W_ij
+                    wgt = vf * f * mus[j] * bj * bj * vi * vi
+                    k00 += wgt * dx * dx
+                    k01 += wgt * dx * dz
+                    k11 += wgt * dz * dz
             else:
-                vf = vb * f * mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                du = pu[j] - ui
-                dw = pw[j] - wi
+                beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
+                vf = vb * f * beta
+                if diag and morris:
+                    dm -= vi * vf * bi * pair_viscosity(mi, muw[i])
+            du = pu[j] - ui
+            dw = pw[j] - wi
             g00 += vf * du * dx
             g01 += vf * du * dz
             g10 += vf * dw * dx
             g11 += vf * dw * dz
-        ib = binv[i]
-        c = ib * ib * mus[i]
+        c = bi * bi * mus[i]
         if morris:
             t00[i] = c * g00
             t01[i] = c * g10
@@ -107,6 +141,24 @@ def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, peri
             t01[i] = c * (g01 + g10)
             t10[i] = t01[i]
             t11[i] = 2.0 * c * g11
+        if diag:
+            cix = -(sx + cx[i])
+            ciz = -(sz + cz[i])
+            wgt = vi * mus[i] * bi * bi
+            k00 += wgt * cix * cix
+            k01 += wgt * cix * ciz
+            k11 += wgt * ciz * ciz
+            if not morris:
+                tr = k00 + k11
+                k00 += tr
+                k11 += tr
+            a00 = mass[i] + dt * (dm + k00)
+            a11 = mass[i] + dt * (dm + k11)
+            a01 = dt * k01
+            det = a00 * a11 - a01 * a01
+            d00[i] = a11 / det
+            d01[i] = -a01 / det
+            d11[i] = a00 / det
 
 
 @kernel(parallel=True)
@@ -162,79 +214,6 @@ def visc_apply(n, x, z, pu, pw, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, p
         vi = vol[i]
         qu[i] = mass[i] * ui - dt * vi * axi
         qw[i] = mass[i] * wi - dt * vi * azi
-
-
-@kernel(parallel=True)
-def visc_diagonal(n, x, z, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, periodic, lx,
-                  beta_max, mu, mus, muw, binv, morris, cx, cz, dt, d00, d01, d11):
-    """Inverse of the 2x2 diagonal block of ``M + dt K`` per fluid particle.
-
-    Particle ``k``'s gradient depends on ``v_i`` through ``v_i (x) c_ki`` with
-    ``c_ki = V_i grad W_ki`` (``k != i``) and ``c_ii = -(sum_j V_j grad W_ij + c_i)``, so
-    the stress part adds ``sum_k V_k mus_k / b_k^2 c_ki (x) c_ki`` (``hybrid``; plus
-    ``|c_ki|^2 I`` for ``stress``) to the Morris diagonal ``sum_j k_ij I``.
-    """
-    r2max = 4.0 * h * h
-    vb = dp * dp
-    for i in prange(n):
-        if kind[i] != KIND_FLUID:
-            d00[i] = 0.0
-            d01[i] = 0.0
-            d11[i] = 0.0
-            continue
-        xi = x[i]
-        zi = z[i]
-        mi = mu[i]
-        bi = binv[i]
-        vi = vol[i]
-        dm = 0.0
-        sx = 0.0
-        sz = 0.0
-        k00 = 0.0
-        k01 = 0.0
-        k11 = 0.0
-        for k in range(nn[i]):
-            j = nbr[i, k]
-            dx = min_image(xi - x[j], periodic, lx)
-            dz = zi - z[j]
-            r2 = dx * dx + dz * dz
-            if r2 >= r2max:
-                continue
-            f = wendland_f(math.sqrt(r2), h)
-            gwx = f * dx
-            gwz = f * dz
-            if kind[j] == KIND_FLUID:
-                vj = vol[j]
-                bj = binv[j]
-                if morris:
-                    dm -= vi * vj * 0.5 * (bi + bj) * pair_viscosity(mi, mu[j]) * f
-                sx += vj * gwx
-                sz += vj * gwz
-                # c_ji = V_i grad W_ji = -V_i grad W_ij
-                wgt = vj * mus[j] * bj * bj * vi * vi
-                k00 += wgt * gwx * gwx
-                k01 += wgt * gwx * gwz
-                k11 += wgt * gwz * gwz
-            elif morris:
-                beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                dm -= vi * vb * bi * pair_viscosity(mi, muw[i]) * beta * f
-        cix = -(sx + cx[i])
-        ciz = -(sz + cz[i])
-        wgt = vi * mus[i] * bi * bi
-        k00 += wgt * cix * cix
-        k01 += wgt * cix * ciz
-        k11 += wgt * ciz * ciz
-        if not morris:
-            tr = k00 + k11
-            k00 += tr
-            k11 += tr
-        a00 = mass[i] + dt * (dm + k00)
-        a11 = mass[i] + dt * (dm + k11)
-        a01 = dt * k01
-        det = a00 * a11 - a01 * a01
-        d00[i] = a11 / det
-        d01[i] = -a01 / det
-        d11[i] = a00 / det
 
 
 @kernel(parallel=True)
@@ -307,14 +286,16 @@ class ViscousSolver:
         self.last_iterations = 0
         self.last_error = 0.0
 
-    def _product(self, st, pu, pw, out_u, out_w, dt) -> None:
-        """``out = (M + dt K) p`` (with walls at the velocities held in ``p``)."""
+    def _product(self, st, pu, pw, out_u, out_w, dt, diag: bool = False) -> None:
+        """``out = (M + dt K) p`` (with walls at the velocities held in ``p``); with
+        ``diag`` also the preconditioner (`visc_gradient`)."""
         pa, num, g, nl, a = st.pa, st.num, st.grid, st.nl, self.a
         n = nl.n_active
         visc_gradient(n, pa.x, pa.z, pu, pw, pa.kind, pa.vol, pa.wnx, pa.wnz, pa.wd,
                       nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
                       st.stress_viscosity, pa.binv, st.morris, a["t00"], a["t01"], a["t10"],
-                      a["t11"])
+                      a["t11"], diag, pa.mu, pa.muw, pa.mass, pa.cx, pa.cz, dt,
+                      a["d00"], a["d01"], a["d11"])
         visc_apply(n, pa.x, pa.z, pu, pw, pa.kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
                    nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
                    pa.mu, pa.muw, pa.binv, st.morris, a["t00"], a["t01"], a["t10"],
@@ -325,16 +306,12 @@ class ViscousSolver:
         """Solve ``(M + dt K) v = M v* + dt f_w`` for the fluid rows; ``(vu, vw)`` is
         ``v*``, ``(x0u, x0w)`` the first guess, ``step_change`` the RMS ``dt |a_exp|``
         [m/s]. Returns views of the solution."""
-        pa, num, g, nl, a = st.pa, st.num, st.grid, st.nl, self.a
+        pa, nl, a = st.pa, st.nl, self.a
         n = nl.n_active
         kind = pa.kind
         fluid = kind == KIND_FLUID
         wall = kind == KIND_WALL
         msum = float(pa.mass[fluid].sum())
-        visc_diagonal(n, pa.x, pa.z, kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
-                      nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
-                      pa.mu, st.stress_viscosity, pa.muw, pa.binv, st.morris, pa.cx, pa.cz,
-                      dt, a["d00"], a["d01"], a["d11"])
         bu, bw, ru, rw = a["bu"], a["bw"], a["ru"], a["rw"]
         pu, pw, qu, qw, zu, zw = a["pu"], a["pw"], a["qu"], a["qw"], a["zu"], a["zw"]
         xu, xw = a["xu"], a["xw"]
@@ -350,7 +327,7 @@ class ViscousSolver:
             bw -= qw
         xu[:] = np.where(fluid, x0u, 0.0)
         xw[:] = np.where(fluid, x0w, 0.0)
-        self._product(st, xu, xw, qu, qw, dt)
+        self._product(st, xu, xw, qu, qw, dt, diag=True)
         ru[:] = bu - qu
         rw[:] = bw - qw
         pu[:] = 0.0

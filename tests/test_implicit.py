@@ -89,15 +89,13 @@ def test_operator_symmetric_positive_with_exact_diagonal_blocks(kind, operator):
     print(f"{kind}/{operator}: eigenvalues of K in [{ev[0]:.3e}, {ev[-1]:.3e}]")
     assert ev[0] >= -1e-10 * ev[-1]
     assert np.linalg.eigvalsh(0.5 * (A + A.T))[0] > 0.0
-    # the preconditioner is the exact inverse of A's 2x2 diagonal blocks
+    # the preconditioner (built by the first product of a solve) is the exact inverse
+    # of A's 2x2 diagonal blocks
     sol = ViscousSolver(pa.n, 1e-12, 10)
-    from sph.implicit import visc_diagonal
     a = sol.a
-    num, g, nl = st.num, st.grid, st.nl
-    visc_diagonal(nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
-                  nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
-                  pa.mu, st.stress_viscosity, pa.muw, pa.binv, st.morris, pa.cx, pa.cz,
-                  dt, a["d00"], a["d01"], a["d11"])
+    rng_p = np.random.default_rng(3)
+    pu, pw = rng_p.standard_normal(pa.n), rng_p.standard_normal(pa.n)
+    sol._product(st, pu * fl, pw * fl, np.zeros(pa.n), np.zeros(pa.n), dt, diag=True)
     for k, s in enumerate(slots):
         block = np.array([[A[k, k], A[k, m + k]], [A[m + k, k], A[m + k, m + k]]])
         inv = np.array([[a["d00"][s], a["d01"][s]], [a["d01"][s], a["d11"][s]]])

@@ -1,0 +1,20 @@
+# The campaign: one dam-break segment, reused by one downstream segment per plan row,
+# and a run table for the report (science.md section 3, architecture.md).
+#   snakemake --workflow-profile workflow/profiles/default --cores 2
+#   snakemake --report results/report.html
+configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/campaign.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        expand("results/{res}/runs/{run_id}/run.json", res=RES, run_id=PLAN["run_id"]),
+        f"results/{RES}/run_table.html",

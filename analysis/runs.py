@@ -1,0 +1,62 @@
+"""The run table: one row per simulation of a campaign, from the runs' ``run.json``.
+
+Failed runs are listed with their guard, time and message, not dropped.
+"""
+from __future__ import annotations
+
+import html
+import json
+from pathlib import Path
+
+import pandas as pd
+
+COLUMNS = ["run_id", "h_b_mm", "tau_y_b_Pa", "status", "reason", "t_start_s", "t_end_s",
+           "steps", "particles", "wall_s", "particle_steps_per_s", "cg_iterations_mean"]
+
+
+def run_row(path: str | Path, run_id: str | None = None) -> dict:
+    """One table row from a ``run.json``."""
+    rec = json.loads(Path(path).read_text())
+    cfg = rec["config"]
+    phases = cfg["phases"]
+    fail = rec.get("failure") or {}
+    reason = (f"{fail.get('guard')} at t = {fail.get('time'):.4g} s: {fail.get('message')}"
+              if fail else rec.get("event", ""))
+    return {
+        "run_id": run_id or cfg.get("name", Path(path).parent.name),
+        "h_b_mm": 1000.0 * cfg["scene"].get("bed_depth", 0.0),
+        "tau_y_b_Pa": phases[1]["tau_y"] if len(phases) > 1 else float("nan"),
+        "status": rec["status"],
+        "reason": reason,
+        "t_start_s": rec.get("segment_start", 0.0),
+        "t_end_s": rec.get("time"),
+        "steps": rec.get("steps"),
+        "particles": rec.get("particles"),
+        "wall_s": rec.get("wall_seconds"),
+        "particle_steps_per_s": rec.get("particle_steps_per_second"),
+        "cg_iterations_mean": (rec.get("viscous_solver") or {}).get("iterations_mean"),
+    }
+
+
+def run_table(dambreak: str | Path, runs: list[str | Path]) -> pd.DataFrame:
+    """The dam-break segment and every downstream run, in plan order."""
+    rows = [run_row(dambreak, "dambreak")]
+    rows += [run_row(p, Path(p).parent.name) for p in runs]
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def write_run_table(dambreak, runs, html_path, tsv_path) -> pd.DataFrame:
+    """Write the run table as TSV and as a small self-contained HTML page."""
+    df = run_table(dambreak, runs)
+    df.to_csv(tsv_path, sep="\t", index=False)
+    n_failed = int((df["status"] != "completed").sum())
+    body = df.to_html(index=False, na_rep="", float_format=lambda v: f"{v:.4g}",
+                      classes="runs", border=0)
+    Path(html_path).write_text(
+        "<!doctype html><html><head><meta charset='utf-8'><title>Runs</title>"
+        "<style>table.runs{border-collapse:collapse;font:12px sans-serif}"
+        "table.runs td,table.runs th{padding:2px 6px;border-bottom:1px solid #ccc}</style>"
+        f"</head><body><p>{len(df)} runs, {n_failed} failed.</p>{body}"
+        f"<p>{html.escape('Failed runs keep their row: the reason column names the guard.')}"
+        "</p></body></html>\n")
+    return df

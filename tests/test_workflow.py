@@ -1,0 +1,133 @@
+"""The Snakemake campaign: dry runs of every plan, config validation, and the smoke plan
+end to end (dam break reused, failed runs kept, report built)."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import xarray as xr
+import yaml
+
+REPO = Path(__file__).parents[1]
+PLANS = sorted((REPO / "config" / "plans").glob("*.tsv"))
+
+
+def snakemake(workdir: Path, *args: str, extra_config: dict | None = None):
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
+           "--directory", str(workdir), "--configfile", str(REPO / "config" / "config.yaml")]
+    if extra_config:
+        f = workdir / "extra.yaml"
+        f.write_text(yaml.safe_dump(extra_config))
+        cmd.append(str(f))
+    return subprocess.run(cmd + list(args), capture_output=True, text=True, cwd=REPO)
+
+
+def jobs(out: str) -> dict[str, int]:
+    """Job counts from the 'Job stats' table of a (dry) run."""
+    lines = out.split("Job stats:")[1].splitlines()
+    counts = {}
+    for line in lines[3:]:
+        parts = line.split()
+        if len(parts) != 2 or parts[0] == "total":
+            break
+        counts[parts[0]] = int(parts[1])
+    return counts
+
+
+@pytest.mark.parametrize("plan", PLANS, ids=[p.stem for p in PLANS])
+def test_dry_run_of_every_plan(tmp_path, plan):
+    n = len(pd.read_csv(plan, sep="\t", comment="#"))
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={"plan": str(plan)})
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert jobs(r.stdout) == {"dambreak": 1, "downstream": n, "run_table": 1, "all": 1}
+
+
+def test_table_b2_is_the_whole_plan():
+    plan = pd.read_csv(REPO / "config" / "plans" / "table_b2.tsv", sep="\t", comment="#")
+    assert len(plan) == 81 and plan["run_id"].is_unique
+    assert set(plan["h_b_mm"]) == {0, 3, 4, 5, 6, 9, 12, 18, 24, 30, 42}
+
+
+@pytest.mark.parametrize("bad, key", [({"resolution": "ultra"}, "resolution"),
+                                      ({"surge": {"name": "s", "tau_y": 58, "k": -1,
+                                                  "n": 0.33, "mu_reg": 1e4}}, "k"),
+                                      ({"colour": "red"}, "colour")])
+def test_bad_config_stops_before_any_job(tmp_path, bad, key):
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config=bad)
+    assert r.returncode != 0
+    assert key in (r.stdout + r.stderr)
+
+
+def test_bad_plan_row_stops_before_any_job(tmp_path):
+    plan = tmp_path / "plan.tsv"
+    plan.write_text("run_id\th_b_mm\ttau_y_b\nbad\t-3\t58\n")
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={"plan": str(plan)})
+    assert r.returncode != 0 and "h_b_mm" in (r.stdout + r.stderr)
+
+
+SMOKE = {"plan": str(REPO / "config" / "plans" / "smoke.tsv"), "resolution": "smoke",
+         "dambreak": {"stop_at_front_x": -0.083, "t_end": 0.1}, "downstream": {"t_end": 0.05}}
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    wd = tmp_path_factory.mktemp("smoke")
+    r = snakemake(wd, "--workflow-profile", str(REPO / "workflow/profiles/default"),
+                  "--cores", "2", extra_config=SMOKE)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return wd
+
+
+def test_smoke_outputs_exist_and_open(smoke):
+    res = smoke / "results" / "smoke"
+    (db,) = res.glob("dambreak-*")
+    for d in (db, res / "runs" / "control", res / "runs" / "hb12_tau098"):
+        rec = json.loads((d / "run.json").read_text())
+        assert rec["status"] == "completed"
+        for f in ("frames.nc", "state.nc"):
+            with xr.open_dataset(d / f) as ds:
+                assert ds.sizes["particle"] > 0
+    table = pd.read_csv(res / "run_table.tsv", sep="\t")
+    assert list(table["run_id"]) == ["dambreak", "control", "hb12_tau098"]
+    with xr.open_dataset(res / "runs" / "hb12_tau098" / "frames.nc") as ds:
+        assert (ds["phase"] == 1).sum() > 0              # the bed was added
+        assert float(ds["t_segment"][0]) == 0.0
+
+
+def test_bed_changes_and_new_rows_reuse_the_dam_break(smoke):
+    plan = smoke / "plan2.tsv"
+    plan.write_text("run_id\th_b_mm\ttau_y_b\ncontrol\t0\t1000\nhb12_tau098\t12\t98\n"
+                    "hb30_tau118\t30\t118\n")
+    bed = {"name": "bed", "rho0": 1000.0, "k": 20.0, "n": 0.33, "mu_reg": 1e4}
+    r = snakemake(smoke, "-n", "--cores", "2", extra_config={**SMOKE, "plan": str(plan),
+                                                             "bed": bed})
+    assert r.returncode == 0, r.stderr
+    counts = jobs(r.stdout)
+    assert "dambreak" not in counts and counts["downstream"] == 3
+
+
+def test_failed_run_is_kept_in_the_table(smoke, tmp_path):
+    # a run whose time step collapses (dt_min above any step) is recorded as failed and
+    # listed with its guard; the campaign completes
+    from analysis.runs import run_table
+    res = smoke / "results" / "smoke"
+    (db,) = res.glob("dambreak-*")
+    rec = json.loads((res / "runs" / "control" / "run.json").read_text())
+    rec.update(status="failed", failure={"guard": "time step collapse", "time": 0.12,
+                                         "particle": -1, "message": "dt below dt_min"})
+    bad = tmp_path / "bad" / "run.json"
+    bad.parent.mkdir()
+    bad.write_text(json.dumps(rec))
+    table = run_table(db / "run.json", [res / "runs" / "control" / "run.json", bad])
+    row = table.iloc[-1]
+    assert row["status"] == "failed" and "time step collapse at t = 0.12 s" in row["reason"]
+
+
+def test_report_builds(smoke):
+    r = snakemake(smoke, "--report", str(smoke / "results" / "report.html"), extra_config=SMOKE)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert (smoke / "results" / "report.html").stat().st_size > 10_000

@@ -1,0 +1,73 @@
+# Configuration, the plan and the run files built from them (wiring only: the solver's
+# run-file schema checks every value again).
+import hashlib
+import json
+from pathlib import Path
+
+import pandas as pd
+import yaml
+from snakemake.utils import validate
+
+validate(config, "../schemas/config.schema.yaml")
+
+REPO = Path(workflow.basedir)
+
+
+def repo_path(p):
+    """A path from the config: absolute, or relative to the repository."""
+    p = Path(p)
+    return p if p.is_absolute() else REPO / p
+
+
+PLAN = pd.read_csv(repo_path(config["plan"]), sep="\t", comment="#", dtype={"run_id": str})
+validate(PLAN, "../schemas/plan.schema.yaml")
+if PLAN["run_id"].duplicated().any():
+    raise ValueError(f"plan {config['plan']}: duplicate run_id "
+                     f"{sorted(set(PLAN['run_id'][PLAN['run_id'].duplicated()]))}")
+PLAN = PLAN.set_index("run_id", drop=False)
+RES = config["resolution"]
+# downstream jobs share the cores: one thread each when there are at least as many runs
+# as cores (two one-thread jobs beat one two-thread job after another by 1.2 x, README),
+# all cores for a single run
+try:
+    _CORES = max(1, int(workflow.cores))
+except Exception:  # no --cores given (e.g. --report): threads do not matter then
+    _CORES = 1
+DOWNSTREAM_THREADS = max(1, _CORES // max(1, min(len(PLAN), _CORES)))
+PRESET = yaml.safe_load(repo_path(f"config/presets/{RES}.yaml").read_text())
+
+wildcard_constraints:
+    run_id=r"[A-Za-z0-9_-]+",
+    res=r"[a-z]+",
+
+
+def _base_run(name, bed_depth, phases, time):
+    return {
+        "name": name,
+        "scene": {"type": "flume", **config.get("flume", {}), "bed_depth": bed_depth},
+        "phases": phases,
+        "gravity": dict(config["gravity"]),
+        "numerics": dict(PRESET["numerics"]),
+        "time": {"output_interval": config["output_interval"], **time},
+    }
+
+
+def dambreak_run(wildcards=None):
+    """The dam-break segment's run file: surge, geometry, resolution; no bed."""
+    return _base_run(f"dambreak-{RES}", 0.0, [dict(config["surge"])],
+                     dict(config["dambreak"]))
+
+
+# one dam break per (resolution, surge material, geometry, numerics): its folder is
+# named by a hash of its run file, so bed parameters and plan rows never touch it
+DAMBREAK = (f"results/{RES}/dambreak-"
+            + hashlib.sha1(json.dumps(dambreak_run(), sort_keys=True).encode()).hexdigest()[:8])
+
+
+def downstream_run(wildcards):
+    """A downstream segment's run file: the dam break's plus the plan row's bed."""
+    row = PLAN.loc[wildcards.run_id]
+    bed = {**config["bed"], "tau_y": float(row["tau_y_b"])}
+    bed.setdefault("name", "bed")
+    return _base_run(f"{wildcards.run_id}-{RES}", float(row["h_b_mm"]) / 1000.0,
+                     [dict(config["surge"]), bed], dict(config["downstream"]))

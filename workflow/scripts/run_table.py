@@ -1,0 +1,6 @@
+"""Snakemake script of the `run_table` rule."""
+from analysis.runs import write_run_table
+
+snakemake = globals()["snakemake"]  # injected by Snakemake (script: directive)
+write_run_table(snakemake.input.dambreak, list(snakemake.input.runs),
+                snakemake.output.html, snakemake.output.tsv)
