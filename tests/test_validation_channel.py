@@ -244,6 +244,6 @@ def test_morris_poiseuille_converges(morris10, morris20):
 def test_morris_poiseuille_at_the_studys_kernel_size():
     # h = 2.8 dp (the study's value, about 100 neighbours, 6 wall layers) must work as
     # well: the same 2 % of u_max at every time (validation.md section 1.5). Its kernel
-    # spans 5.6 dp, so it needs 40 across (measured 1.8 % steady; 4.4 % at 20 across).
+    # spans 5.6 dp, so it needs 40 across (measured 1.84 % steady; 4.4 % at 20 across).
     errors = _morris_errors(40, h_over_dp=2.8)
     assert max(errors.values()) < 0.02, errors
