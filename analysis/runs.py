@@ -1,4 +1,5 @@
-"""The run table: one row per simulation of a campaign, from the runs' ``run.json``.
+"""The run table: one row per simulation of a campaign, from the runs' ``run.json`` and,
+when given, the campaign dataset's numbers and regimes.
 
 Failed runs are listed with their guard, time and message, not dropped.
 """
@@ -8,7 +9,9 @@ import html
 import json
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+import xarray as xr
 
 COLUMNS = ["run_id", "h_b_mm", "tau_y_b_Pa", "status", "reason", "t_start_s", "t_end_s",
            "steps", "particles", "wall_s", "particle_steps_per_s", "cg_iterations_mean"]
@@ -38,16 +41,36 @@ def run_row(path: str | Path, run_id: str | None = None) -> dict:
     }
 
 
-def run_table(dambreak: str | Path, runs: list[str | Path]) -> pd.DataFrame:
-    """The dam-break segment and every downstream run, in plan order."""
+CAMPAIGN_COLUMNS = ["G_s", "G_d", "Gamma", "reach_ratio", "bed_momentum_fraction_mean",
+                    "regime", "regime_confidence"]
+
+
+def campaign_columns(campaign: str | Path) -> pd.DataFrame:
+    """Numbers and regime of each run from ``campaign.nc``, indexed by run id."""
+    with xr.open_dataset(campaign, decode_timedelta=False) as ds:
+        names = ds["regime"].attrs["flag_meanings"].split()
+        values = ds["regime"].attrs["flag_values"]
+        label = dict(zip(np.asarray(values).tolist(), names, strict=True))
+        df = ds[CAMPAIGN_COLUMNS].to_dataframe()[CAMPAIGN_COLUMNS]
+    df["regime"] = [label[int(v)] for v in df["regime"]]
+    return df
+
+
+def run_table(dambreak: str | Path, runs: list[str | Path],
+              campaign: str | Path | None = None) -> pd.DataFrame:
+    """The dam-break segment and every downstream run, in plan order, with the campaign's
+    numbers and regimes when ``campaign`` is given."""
     rows = [run_row(dambreak, "dambreak")]
     rows += [run_row(p, Path(p).parent.name) for p in runs]
-    return pd.DataFrame(rows, columns=COLUMNS)
+    df = pd.DataFrame(rows, columns=COLUMNS)
+    if campaign is not None:
+        df = df.join(campaign_columns(campaign), on="run_id")
+    return df
 
 
-def write_run_table(dambreak, runs, html_path, tsv_path) -> pd.DataFrame:
+def write_run_table(dambreak, runs, html_path, tsv_path, campaign=None) -> pd.DataFrame:
     """Write the run table as TSV and as a small self-contained HTML page."""
-    df = run_table(dambreak, runs)
+    df = run_table(dambreak, runs, campaign)
     df.to_csv(tsv_path, sep="\t", index=False)
     n_failed = int((df["status"] != "completed").sum())
     body = df.to_html(index=False, na_rep="", float_format=lambda v: f"{v:.4g}",

@@ -164,6 +164,9 @@ class FrameWriter:
                      "flag_values": np.arange(len(phases.names), dtype=np.int8),
                      "flag_meanings": " ".join(phases.names)})
         v[:] = pa.by_pid("phase")[fluid_ids]
+        v = ds.createVariable("mass", "f8", ("particle",))
+        v.setncatts({"long_name": "particle mass per unit width", "units": "kg m-1"})
+        v[:] = pa.by_pid("mass")[fluid_ids]
         for name, (_, units, long_name) in FRAME_VARS.items():
             v = ds.createVariable(name, "f4", ("time", "particle"), zlib=True, complevel=4,
                                   fill_value=np.float32(np.nan),

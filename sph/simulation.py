@@ -142,6 +142,9 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         "particles": int(stepper.pa.n), "fluid_particles": stepper.n_fluid,
         "threads": numba.get_num_threads(), "threading_layer": None,
         "scene": scene.info, "segment_start": segment_start, **restart_info,
+        # simulated time this attempt resumed from a checkpoint at (None: from the start);
+        # wall_seconds and steps/s then count this attempt only
+        "resumed_at": float(t0) if restored else None,
     }
     if frames_done == 0:
         writer.write(stepper.t, stepper.pa, 0.0, stepper.steps)

@@ -80,6 +80,7 @@ def test_resume_after_kill_gives_the_same_frames(tmp_path, monkeypatch, complete
     monkeypatch.setattr(Stepper, "advance", real_advance)
     rec = simulation.run_simulation(cfg, tmp_path, progress="none", resume=True)
     assert rec["status"] == "completed"
+    assert 0.0 < rec["resumed_at"] < rec["time"]          # the record says it resumed
     with netCDF4.Dataset(tmp_path / "frames.nc") as a, \
             netCDF4.Dataset(completed / "frames.nc") as b:
         assert a["time"].shape == b["time"].shape

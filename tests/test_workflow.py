@@ -7,10 +7,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
 import yaml
+
+from analysis.figures import catalogue
 
 REPO = Path(__file__).parents[1]
 PLANS = sorted((REPO / "config" / "plans").glob("*.tsv"))
@@ -38,12 +41,29 @@ def jobs(out: str) -> dict[str, int]:
     return counts
 
 
+def plan_with_control(rows):
+    if (rows["h_b_mm"] == 0).any():
+        return rows
+    return pd.concat([pd.DataFrame([{"run_id": "control", "h_b_mm": 0.0, "tau_y_b": 1000.0}]),
+                      rows], ignore_index=True)
+
+
 @pytest.mark.parametrize("plan", PLANS, ids=[p.stem for p in PLANS])
 def test_dry_run_of_every_plan(tmp_path, plan):
-    n = len(pd.read_csv(plan, sep="\t", comment="#"))
+    rows = pd.read_csv(plan, sep="\t", comment="#")
+    # a plan without a control gets one (the campaign's numbers are measured against it)
+    n = len(rows) + int(not (rows["h_b_mm"] == 0).any())
     r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={"plan": str(plan)})
     assert r.returncode == 0, r.stderr + r.stdout
-    assert jobs(r.stdout) == {"dambreak": 1, "downstream": n, "run_table": 1, "all": 1}
+    counts = jobs(r.stdout)
+    figures = {k: v for k, v in counts.items() if k.startswith("figure")}
+    assert {k: v for k, v in counts.items() if k not in figures} == {
+        "dambreak": 1, "downstream": n, "diagnostics": n, "campaign": 1, "run_table": 1,
+        "all": 1}
+    full = catalogue(plan_with_control(rows))[0]
+    assert set(figures) == {f"figure_{s.name}" for s in full} | {"figures_skipped"}
+    if n > len(rows):
+        assert "adding run 'control'" in r.stderr
 
 
 def test_table_b2_is_the_whole_plan():
@@ -96,6 +116,22 @@ def test_smoke_outputs_exist_and_open(smoke):
     with xr.open_dataset(res / "runs" / "hb12_tau098" / "frames.nc") as ds:
         assert (ds["phase"] == 1).sum() > 0              # the bed was added
         assert float(ds["t_segment"][0]) == 0.0
+    for run_id in ("control", "hb12_tau098"):
+        with xr.open_dataset(res / "runs" / run_id / "diagnostics.nc",
+                             decode_timedelta=False) as ds:
+            assert ds.sizes["time"] >= 2 and float(ds["x_front_flow"][0]) < 0.0
+    with xr.open_dataset(res / "campaign.nc", decode_timedelta=False) as ds:
+        assert list(ds["run"].values) == ["control", "hb12_tau098"]
+        assert ds.attrs["control"] == "control"
+        assert np.isfinite(float(ds["G_s"].sel(run="hb12_tau098")))
+        assert set(ds["status"].values) == {"completed"}
+    assert {"G_s", "G_d", "Gamma", "regime", "regime_confidence"} <= set(table.columns)
+    figs = res / "figures"
+    for spec in catalogue(pd.read_csv(SMOKE["plan"], sep="\t", comment="#"))[0]:
+        f = figs / f"{spec.name}.{spec.ext}"
+        assert f.stat().st_size > 5_000, f
+    notes = (figs / "skipped.html").read_text()
+    assert "phase_regime" in notes and "at least 3" in notes
 
 
 def test_bed_changes_and_new_rows_reuse_the_dam_break(smoke):
@@ -108,6 +144,7 @@ def test_bed_changes_and_new_rows_reuse_the_dam_break(smoke):
     assert r.returncode == 0, r.stderr
     counts = jobs(r.stdout)
     assert "dambreak" not in counts and counts["downstream"] == 3
+    assert counts["diagnostics"] == 3 and counts["campaign"] == 1
 
 
 def test_failed_run_is_kept_in_the_table(smoke, tmp_path):
@@ -130,4 +167,8 @@ def test_failed_run_is_kept_in_the_table(smoke, tmp_path):
 def test_report_builds(smoke):
     r = snakemake(smoke, "--report", str(smoke / "results" / "report.html"), extra_config=SMOKE)
     assert r.returncode == 0, r.stderr[-3000:]
-    assert (smoke / "results" / "report.html").stat().st_size > 10_000
+    html = (smoke / "results" / "report.html").read_text(errors="replace")
+    assert len(html) > 10_000
+    for item in ("rheology.png", "snapshots_phase.png", "animation_control.gif",
+                 "skipped.html", "run_table.html"):
+        assert item in html, item

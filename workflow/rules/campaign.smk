@@ -5,6 +5,7 @@ rule run_table:
     input:
         dambreak=f"{DAMBREAK}/run.json",
         runs=expand("results/{{res}}/runs/{run_id}/run.json", run_id=PLAN["run_id"]),
+        campaign="results/{res}/campaign.nc",
     output:
         html=report(
             "results/{res}/run_table.html",

@@ -2,6 +2,7 @@
 # run-file schema checks every value again).
 import hashlib
 import json
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -24,6 +25,15 @@ validate(PLAN, "../schemas/plan.schema.yaml")
 if PLAN["run_id"].duplicated().any():
     raise ValueError(f"plan {config['plan']}: duplicate run_id "
                      f"{sorted(set(PLAN['run_id'][PLAN['run_id'].duplicated()]))}")
+# every campaign is measured against its control (G_d, Gamma, Fr and the reach come from
+# it): a plan without an immobile-bed row gets one
+if not (PLAN["h_b_mm"] == 0).any():
+    if "control" in set(PLAN["run_id"]):
+        raise ValueError(f"plan {config['plan']}: run_id 'control' must have h_b_mm = 0")
+    print(f"plan {config['plan']} has no control (h_b_mm = 0): adding run 'control'",
+          file=sys.stderr)
+    PLAN = pd.concat([pd.DataFrame([{"run_id": "control", "h_b_mm": 0.0, "tau_y_b": 1000.0}]),
+                      PLAN], ignore_index=True)
 PLAN = PLAN.set_index("run_id", drop=False)
 RES = config["resolution"]
 # downstream jobs share the cores: one thread each when there are at least as many runs

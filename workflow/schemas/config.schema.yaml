@@ -52,10 +52,29 @@ properties:
     properties:
       stop_at_front_x: {type: number, default: -0.083, description: "[m]"}
       t_end: {type: number, exclusiveMinimum: 0, description: "[s] since the gate opened"}
+      checkpoint_interval: {type: number, exclusiveMinimum: 0, description: "wall seconds between checkpoints (default 600)"}
   downstream:
     type: object
     additionalProperties: false
     required: [t_end]
     properties:
       t_end: {type: number, exclusiveMinimum: 0, description: "[s] on the segment clock"}
+      checkpoint_interval: {type: number, exclusiveMinimum: 0, description: "wall seconds between checkpoints (default 600)"}
   output_interval: {type: number, exclusiveMinimum: 0, default: 0.05, description: "frame interval [s]"}
+  analysis:
+    type: object
+    default: {}
+    description: "where and when the diagnostics sample (analysis.diagnostics.DiagnosticOptions); SI units, times on the segment clock"
+    additionalProperties: false
+    properties:
+      profile_window: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "x range of the velocity profiles [m]"}
+      profile_min_width_dp: {type: number, exclusiveMinimum: 0, description: "profile and body windows widened to at least this many dp"}
+      thresholds: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1, description: "moving-volume speed thresholds [m/s]"}
+      rate_windows: {type: array, items: {type: number}, minItems: 1, description: "entrainment-rate window centres [s]"}
+      rate_window_width: {type: number, exclusiveMinimum: 0, description: "[s]"}
+      body_window: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "x range where h_s and U_s are measured [m]"}
+      body_lag: {type: number, minimum: 0, description: "front distance past the body window for a body frame [m]"}
+      interface_times: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "[s]"}
+      momentum_times: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "[s]"}
+      reach_time: {type: number, minimum: 0, description: "time of the flow reach [s]"}
+      displaced_dp: {type: number, exclusiveMinimum: 0, description: "bed displacement counted as entrained [dp]"}

@@ -3,4 +3,5 @@ from analysis.runs import write_run_table
 
 snakemake = globals()["snakemake"]  # injected by Snakemake (script: directive)
 write_run_table(snakemake.input.dambreak, list(snakemake.input.runs),
-                snakemake.output.html, snakemake.output.tsv)
+                snakemake.output.html, snakemake.output.tsv,
+                snakemake.input.get("campaign"))

@@ -1,0 +1,58 @@
+# The study's figures (science.md section 7) from this campaign's runs, one rule per
+# figure, each a report item with its caption; figures the plan cannot draw are listed,
+# with the reason, in figures/skipped.html (analysis.figures.catalogue decides).
+from analysis.figures import catalogue
+
+FIGURES, SKIPPED_FIGURES = catalogue(PLAN.reset_index(drop=True))
+
+
+def _figure_inputs(spec):
+    inputs = {}
+    if "campaign" in spec.inputs:
+        inputs["campaign"] = "results/{res}/campaign.nc"
+    for r in spec.inputs.get("frames", []):
+        inputs[f"frames_{r}"] = f"results/{{res}}/runs/{r}/frames.nc"
+    for r in spec.inputs.get("record", []):
+        inputs[f"record_{r}"] = f"results/{{res}}/runs/{r}/run.json"
+    return inputs
+
+
+for _spec in FIGURES:
+
+    rule:
+        name:
+            f"figure_{_spec.name}"
+        input:
+            **_figure_inputs(_spec),
+        output:
+            report(
+                f"results/{{res}}/figures/{_spec.name}.{_spec.ext}",
+                caption=f"../report/figures/{_spec.family}.rst",
+                category=_spec.category,
+                labels={"figure": _spec.name.replace("_", " "), "resolution": "{res}"},
+            ),
+        params:
+            figure=_spec.name,
+            plan=PLAN.reset_index(drop=True).to_dict("records"),
+        log:
+            f"results/logs/{{res}}/figure_{_spec.name}.log",
+        script:
+            "../scripts/figure.py"
+
+
+rule figures_skipped:
+    output:
+        report(
+            "results/{res}/figures/skipped.html",
+            caption="../report/figures/skipped.rst",
+            category="Notes",
+            labels={"figure": "figures not drawn", "resolution": "{res}"},
+        ),
+    params:
+        skipped=SKIPPED_FIGURES,
+    log:
+        "results/logs/{res}/figures_skipped.log",
+    run:
+        from analysis.figures.catalogue import skipped_html
+
+        skipped_html(params.skipped, output[0])
