@@ -1,18 +1,79 @@
-# Workflow profile for a SLURM cluster (needs snakemake-executor-plugin-slurm):
-#   snakemake --workflow-profile workflow/profiles/slurm
-# (docs: https://snakemake.github.io/snakemake-plugin-catalog/plugins/executor/slurm.html)
+# Workflow profile for a SLURM cluster (README, "Cluster (SLURM)"): every job is an
+# sbatch job; Snakemake itself runs on the login node and waits for them.
+#   pip install -e '.[cluster]'        # snakemake-executor-plugin-slurm
+#   snakemake --workflow-profile workflow/profiles/slurm --config resolution=coarse
+# Docs: https://snakemake.github.io/snakemake-plugin-catalog/plugins/executor/slurm.html
+# Anything here can be overridden on the command line (e.g. --jobs 20,
+# --set-resources downstream:runtime=600, --slurm-status-command squeue).
 executor: slurm
+# at most this many jobs queued or running at once
 jobs: 100
-keep-going: true
-rerun-incomplete: true
+# shared file systems can show a job's outputs late on the login node
 latency-wait: 60
-# per-job totals; runtime in minutes. Adjust slurm_partition / slurm_account to the site.
+# a failed job (e.g. killed at its time limit, SLURM state TIMEOUT) is submitted again,
+# with attempt = 2, 3 (the runtimes below grow with it); the simulation resumes from the
+# checkpoint the killed attempt left (sph checkpoints every time.checkpoint_interval
+# wall seconds, 600 s by default), and nothing the killed attempt half-wrote is taken
+# as a result (outputs are written under temporary names and renamed when complete)
+retries: 2
+rerun-incomplete: true
+# go on with the other runs when one job fails (a run that merely goes unstable does
+# not fail its job: it is recorded in its run.json)
+keep-going: true
+printshellcmds: true
+show-failed-logs: true
+
+# Resources: cpus_per_task (sbatch --cpus-per-task), mem_mb (--mem, per job, MB),
+# runtime (-t, minutes), and the site's slurm_partition (-p) / slurm_account (-A).
+# Strings are Python expressions Snakemake evaluates per job, with `attempt` (1 for the
+# first try) and `wildcards` (all rules but `dambreak` have `wildcards.res`, the
+# resolution preset).
+#
+# Costs, measured on a 2-core workstation (README "Costs"), preset `coarse` (dp = 4 mm,
+# about 5 000 particles): the dam break 3.9 min with 2 threads; one 10 s downstream
+# segment 14.6 min with 2 threads, 20-25 min with 1 thread (about 85 s wall per simulated
+# second); `medium` (dp = 2 mm) costs about 8 x per run; `paper` (dp = 0.5 mm, h/dp = 2.8,
+# about 200 000 particles) far more (a GPU job; not measured on CPUs). `smoke` (CI):
+# the dam break 1-2 min, a 0.05 s downstream segment seconds. The runtimes requested
+# are these times x 3 (slower cores, busy nodes), per preset, times the attempt:
+# runtime must be scaled by preset. Memory: a smoke simulation process stayed at about
+# 0.2 GB resident (ps; not measured at the larger presets); mem_mb leaves room.
 default-resources:
+  # diagnostics, campaign, run_table, the figure_* rules, figures_skipped: 1-5 s each at
+  # smoke (measured); they read frames.nc, which grows with the preset
+  cpus_per_task: 1
   mem_mb: 4000
-  runtime: 240
+  runtime: "30 * attempt"
+  # slurm_partition: "compute"     # the site's partition (else the cluster's default)
+  # slurm_account: "my_project"    # the account to charge (else the plugin guesses)
 set-threads:
-  dambreak: 4
-  downstream: 4
+  # numba threads; the Snakefile's own choice for downstream (cores / runs) assumes one
+  # machine, so it is fixed here
+  dambreak: 2
+  downstream: 2
 set-resources:
-  dambreak: {runtime: 600, mem_mb: 8000}
-  downstream: {runtime: 1440, mem_mb: 8000}
+  dambreak:
+    cpus_per_task: 2
+    mem_mb: 4000
+    # no wildcard to read the preset from: 60 min covers coarse (4 min) and medium
+    # (about 32 min); for paper pass --set-resources dambreak:runtime=2880 (measure first)
+    runtime: "60 * attempt"
+  downstream:
+    cpus_per_task: 2
+    mem_mb: 4000
+    # smoke: 10 min; coarse: 45 (measured 15); medium: 360 (8 x); paper: 2880 (2 days,
+    # a common partition limit; a run that needs longer goes on from its checkpoint on
+    # each retry)
+    runtime: "(10 if wildcards.res == 'smoke' else 45 if wildcards.res == 'coarse' else 360 if wildcards.res == 'medium' else 2880) * attempt"
+  diagnostics:
+    cpus_per_task: 1
+    mem_mb: 4000
+    runtime: "(30 if wildcards.res in ('smoke', 'coarse') else 120) * attempt"
+  campaign:
+    cpus_per_task: 1
+    mem_mb: 4000
+    runtime: "30 * attempt"
+  run_table:
+    cpus_per_task: 1
+    mem_mb: 2000
+    runtime: "15 * attempt"
