@@ -39,7 +39,7 @@ def norm_for(field: str, values: list[np.ndarray]):
         return mcolors.BoundaryNorm([-0.5, 0.5, 1.5], 2)
     v = np.concatenate([a[np.isfinite(a)] for a in values]) if values else np.array([0.0])
     if field == "yield_ratio":
-        return mcolors.LogNorm(vmin=0.1, vmax=10.0, clip=True)
+        return mcolors.LogNorm(vmin=0.25, vmax=4.0, clip=True)
     if field == "normal_stress":
         lim = float(np.nanpercentile(np.abs(v), 99)) if v.size else 1.0
         return mcolors.TwoSlopeNorm(vmin=-lim if lim > 0 else -1, vcenter=0.0,

@@ -7,9 +7,9 @@ FIGURES, SKIPPED_FIGURES = catalogue(PLAN.reset_index(drop=True))
 
 
 def _figure_inputs(spec):
-    inputs = {}
-    if "campaign" in spec.inputs:
-        inputs["campaign"] = "results/{res}/campaign.nc"
+    # every figure waits for the campaign dataset (even those drawn from frames alone), so
+    # that `--forcerun diagnostics` redraws them all after a change to analysis/
+    inputs = {"campaign": "results/{res}/campaign.nc"}
     for r in spec.inputs.get("frames", []):
         inputs[f"frames_{r}"] = f"results/{{res}}/runs/{r}/frames.nc"
     for r in spec.inputs.get("record", []):
