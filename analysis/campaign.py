@@ -31,6 +31,7 @@ import xarray as xr
 from .diagnostics import VARS
 from .ncio import provenance, write_dataset
 from .regimes import FEATURE_ATTRS, FEATURES, REGIMES, UNCLASSIFIED, classify, features
+from .runs import failure_reason
 
 RESULT_SCALARS = ("reach", "bed_momentum_fraction_mean", "mean_velocity_ratio_mean")
 RESULT_VECTORS = ("moving_volume_at_reach", "entrainment_rate_window")
@@ -48,13 +49,6 @@ class RunFiles:
 def run_files(run_dir: str | Path, run_id: str | None = None) -> RunFiles:
     d = Path(run_dir)
     return RunFiles(run_id or d.name, d / "diagnostics.nc", d / "run.json")
-
-
-def _failure(rec: dict) -> str:
-    f = rec.get("failure") or {}
-    if not f:
-        return ""
-    return f"{f.get('guard')} at t = {f.get('time'):.4g} s: {f.get('message')}"
 
 
 def pick_control(ids: list[str], h_b: np.ndarray, control: str | None = None) -> str | None:
@@ -126,7 +120,7 @@ def campaign(runs: list[RunFiles], control: str | None = None,
         for k in FEATURES:
             feats[k][j] = f[k]
         if not ok[j]:
-            reasons.append(f"run failed: {_failure(recs[i])}")
+            reasons.append(f"run failed: {failure_reason(recs[i])}")
             continue
         c = classify(f)
         regime[j], conf[j], scores[j] = c.regime, c.confidence, c.scores
@@ -140,7 +134,7 @@ def campaign(runs: list[RunFiles], control: str | None = None,
                         {"long_name": "regime names, in the order of regime's flag_values"}),
     })
     ds["status"] = ("run", np.array(status, dtype=object), {"long_name": "run status"})
-    ds["failure_reason"] = ("run", np.array([_failure(recs[i]) for i in ids], dtype=object),
+    ds["failure_reason"] = ("run", np.array([failure_reason(recs[i]) for i in ids], dtype=object),
                             {"long_name": "guard, time and message of a failed run"})
     ds["segment_start"] = ("run", [float(diags[i]["t_segment"].attrs["segment_start"])
                                    for i in ids],

@@ -288,6 +288,8 @@ def diagnostics(frames: xr.Dataset, options: DiagnosticOptions | None = None) ->
     mvb = np.zeros((thr.size, nt))
     x0, z0 = X[0], Z[0]
     bed_mass = mass[bed].sum()
+    in_ti = (t >= opt.interface_times[0] - 1e-9) & (t <= opt.interface_times[1] + 1e-9)
+    interface_samples = []
 
     for k in range(nt):
         x, z, u, w, rho = X[k], Z[k], U[k], W[k], R[k]
@@ -320,6 +322,8 @@ def diagnostics(frames: xr.Dataset, options: DiagnosticOptions | None = None) ->
         layer = zone & surge & (z >= 0.0) & (z < dp)
         if layer.any():
             out["interface_stress_series"][k] = float(S[k][layer].mean())
+            if in_ti[k]:
+                interface_samples.append(S[k][layer])
         if bed_mass > 0:
             moved = np.where(ok, np.hypot(x - x0, z - z0), np.inf) > opt.displaced_dp * dp
             out["bed_displaced_fraction"][k] = float(mass[bed & moved].sum() / bed_mass)
@@ -341,16 +345,9 @@ def diagnostics(frames: xr.Dataset, options: DiagnosticOptions | None = None) ->
     h_s = float(out["surge_depth"][body_ok].mean()) if body_ok.any() else np.nan
     U_s = float(out["surge_velocity"][body_ok].mean()) if body_ok.any() else np.nan
     Fr = U_s / np.sqrt(meta.g * h_s * np.cos(meta.slope)) if body_ok.any() else np.nan
-    ti = (t >= opt.interface_times[0] - 1e-9) & (t <= opt.interface_times[1] + 1e-9)
-    tau_i = np.nan
-    samples = []
-    for k in np.flatnonzero(ti):
-        x, z = X[k], Z[k]
-        layer = (np.isfinite(x) & surge & (x > 0.0) & (x < meta.bed_length)
-                 & (z >= 0.0) & (z < dp))
-        samples.append(S[k][layer])
-    if samples and sum(s.size for s in samples):
-        tau_i = float(np.concatenate(samples).mean())
+    # the mean over every (particle, frame) sample of the floor layer, not a mean of means
+    tau_i = (float(np.concatenate(interface_samples).mean()) if interface_samples
+             else np.nan)
     tm = (t >= opt.momentum_times[0] - 1e-9) & (t <= opt.momentum_times[1] + 1e-9)
 
     def tmean(a):

@@ -17,14 +17,20 @@ COLUMNS = ["run_id", "h_b_mm", "tau_y_b_Pa", "status", "reason", "t_start_s", "t
            "steps", "particles", "wall_s", "particle_steps_per_s", "cg_iterations_mean"]
 
 
+def failure_reason(rec: dict) -> str:
+    """'guard at t = T s: message' of a failed run's record, '' for a completed one."""
+    fail = rec.get("failure") or {}
+    if not fail:
+        return ""
+    return f"{fail.get('guard')} at t = {fail.get('time'):.4g} s: {fail.get('message')}"
+
+
 def run_row(path: str | Path, run_id: str | None = None) -> dict:
     """One table row from a ``run.json``."""
     rec = json.loads(Path(path).read_text())
     cfg = rec["config"]
     phases = cfg["phases"]
-    fail = rec.get("failure") or {}
-    reason = (f"{fail.get('guard')} at t = {fail.get('time'):.4g} s: {fail.get('message')}"
-              if fail else rec.get("event", ""))
+    reason = failure_reason(rec) or rec.get("event", "")
     return {
         "run_id": run_id or cfg.get("name", Path(path).parent.name),
         "h_b_mm": 1000.0 * cfg["scene"].get("bed_depth", 0.0),
