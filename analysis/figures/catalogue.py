@@ -116,8 +116,10 @@ def catalogue(plan: pd.DataFrame, sensitivity: bool = False
             skipped[f"phase_{q}"] = (f"{len(beds)} mobile-bed run(s) in the plan: a phase "
                                      "diagram needs at least 3 to interpolate")
     if not sensitivity:
-        skipped["sensitivity"] = ("no sensitivity-study runs (science.md section 6) are "
-                                  "part of this campaign")
+        skipped["sensitivity"] = ("the sensitivity study (science.md section 6) is its "
+                                  "own target: snakemake --workflow-profile "
+                                  "workflow/profiles/default --cores 2 sensitivity, then "
+                                  "snakemake --report results/sensitivity.html sensitivity")
     return specs, skipped
 
 

@@ -1,0 +1,215 @@
+"""The sensitivity campaign (analysis/sensitivity.py, analysis/figures/sensitivity.py,
+workflow/rules/sensitivity.smk): measures on synthetic data, the charts, the dry runs of
+both plans, and one pinned unstable / stable setting per failure mode the campaign maps."""
+import copy
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+import yaml
+
+from analysis.sensitivity import (
+    PLAN_COLUMNS,
+    pair_measures,
+    pareto_front,
+    profile_l2,
+    recommend,
+    reduce_runs,
+    table,
+)
+from tests.test_workflow import REPO, jobs, snakemake
+
+BASE = yaml.safe_load((REPO / "config/sensitivity/base.yaml").read_text())
+
+
+# -- measures -----------------------------------------------------------------------
+def test_pareto_front_of_known_points():
+    cost = [1.0, 2.0, 3.0, 4.0, 2.5, np.nan, 10.0]
+    err = [0.5, 0.2, 0.3, 0.1, 0.2, 0.01, 0.1]
+    # 0 (cheapest), 1, 3 are non-dominated; 2 dominated by 1; 4 ties 1 in error at a
+    # higher cost; 5 has no cost; 6 ties 3 at a higher cost
+    assert pareto_front(cost, err).tolist() == [True, True, False, True, False, False, False]
+
+
+def test_profile_l2_of_a_known_pair():
+    z = np.linspace(0, 1, 11)
+    ref = z.copy()
+    u = 1.1 * z                       # 10 % everywhere
+    assert profile_l2(u, ref) == pytest.approx(0.1)
+    u_nan = u.copy()
+    u_nan[-3:] = np.nan                # only the common points count
+    assert profile_l2(u_nan, ref) == pytest.approx(0.1)
+    assert profile_l2(ref, ref) == 0.0
+    assert np.isnan(profile_l2(np.full(3, np.nan), np.ones(3)))
+
+
+def test_pair_measures_on_a_lattice_with_one_clumped_pair():
+    dp = 0.004
+    gx, gz = np.meshgrid(np.arange(10) * dp, np.arange(10) * dp)
+    x, z = gx.ravel().copy(), gz.ravel().copy()
+    m, f = pair_measures(x, z, dp)
+    assert m == pytest.approx(1.0) and f == 0.0
+    x[55] = x[54] + 0.3 * dp           # particle 55 moved to 0.3 dp from particle 54
+    x = np.append(x, np.nan)           # an outflowed particle is ignored
+    z = np.append(z, np.nan)
+    m, f = pair_measures(x, z, dp)
+    assert m == pytest.approx(0.3)
+    assert f == pytest.approx(2 / 100)
+
+
+# -- the reduction and the charts on synthetic run folders ---------------------------
+def _fake_run(folder: Path, rid, dp, mu, c0, u_scale=1.0, status="completed", wall=10.0,
+              guard=None, clump=False):
+    """A run folder with a run.json and a frames.nc of a layer sheared as u = u_scale z."""
+    folder.mkdir(parents=True)
+    cfg = copy.deepcopy(BASE)
+    cfg["numerics"].update(dp=dp, c0=c0)
+    cfg["phases"][0]["mu_reg"] = mu
+    times = np.round(np.arange(0, 0.81, 0.05), 6)
+    gx, gz = np.meshgrid(np.arange(-0.1, 0.1, dp) + dp / 2, np.arange(0, 0.05, dp) + dp / 2)
+    x, z = gx.ravel(), gz.ravel()
+    if clump:
+        x = x.copy()
+        x[1] = x[0] + 0.2 * dp
+    n = x.size
+    X = np.tile(x, (len(times), 1)) + np.outer(times, np.full(n, 0.01))
+    Z = np.tile(z, (len(times), 1))
+    U = np.tile(u_scale * z * 10, (len(times), 1))
+    ds = xr.Dataset({"x": (("time", "particle"), X), "z": (("time", "particle"), Z),
+                     "u": (("time", "particle"), U),
+                     "phase": ("particle", np.zeros(n, "i1")),
+                     "mass": ("particle", np.full(n, 1000 * dp * dp))},
+                    coords={"time": times, "t_segment": ("time", times)})
+    ds.attrs["run_config"] = json.dumps(cfg)
+    ds.to_netcdf(folder / "frames.nc")
+    rec = {"status": status, "steps": int(1000 * 0.004 / dp), "wall_seconds": wall,
+           "threads": 1, "particles": n, "fluid_particles": n, "time": 0.8,
+           "dt_active_limit_counts": {"acoustic": 5, "viscous": 1},
+           "viscous_solver": {"iterations_mean": 2.0}}
+    if guard:
+        rec["failure"] = {"guard": guard, "time": 0.3, "particle": 1, "message": guard}
+    (folder / "run.json").write_text(json.dumps(rec))
+    return {"run_id": rid, "c0": c0, "mu_reg": mu, "dp": dp, "h_over_dp": 1.3, "cfl": 0.2,
+            "viscosity": "implicit", "shifting": "on", "density_diffusion": 0.1}
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sens")
+    rows = [_fake_run(root / "ref", "ref", 0.002, 1e4, 10.0, wall=100.0),
+            _fake_run(root / "fine", "fine", 0.004, 1e4, 10.0, u_scale=1.02, wall=10.0),
+            _fake_run(root / "cheap", "cheap", 0.004, 1e4, 1.0, u_scale=1.3, wall=5.0),
+            _fake_run(root / "bad", "bad", 0.004, 1e4, 100.0, u_scale=1.01, wall=50.0),
+            _fake_run(root / "boom", "boom", 0.004, 1e4, 1.0, status="failed", wall=1.0,
+                      guard="density out of range", clump=True)]
+    plan = pd.DataFrame(rows)[list(PLAN_COLUMNS)]
+    return reduce_runs(plan, {r: root / r for r in plan["run_id"]})
+
+
+def test_reduction_errors_reference_pareto_and_recommendation(synthetic):
+    t = table(synthetic).set_index("run_id")
+    assert (t["reference"] == "ref").all()
+    assert t.loc["ref", "profile_l2"] == 0.0
+    assert t.loc["fine", "profile_l2"] == pytest.approx(0.02, rel=0.05)
+    assert t.loc["cheap", "profile_l2"] == pytest.approx(0.3, rel=0.05)
+    assert np.isnan(t.loc["boom", "profile_l2"])
+    assert t.loc["boom", "guard"] == "density out of range"
+    assert t.loc["boom", "tensile"] == 1 and t.loc["ref", "tensile"] == 0
+    assert t.loc["boom", "min_pair_dp"] == pytest.approx(0.2, abs=1e-6)
+    # cheap (5 s, 30 %), fine (10 s, 2 %), ref (100 s, 0): "bad" (50 s, 1 %) is also on it
+    assert set(t.index[t["pareto"] == 1]) == {"cheap", "fine", "bad", "ref"}
+    assert t.loc["ref", "core_seconds"] == 100.0
+    assert t.loc["fine", "particle_steps"] == t.loc["fine", "particles"] * t.loc["fine", "steps"]
+    assert recommend(synthetic)["run_id"] == "fine"
+    for v in synthetic.data_vars:
+        assert "units" in synthetic[v].attrs and "long_name" in synthetic[v].attrs
+
+
+def test_charts_render_with_the_expected_artists(synthetic, tmp_path):
+    from matplotlib.collections import PathCollection
+
+    from analysis.figures.sensitivity import cost_error, stability_map
+
+    fig = cost_error(synthetic)
+    ax = fig.axes[0]
+    assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
+    texts = [t.get_text() for t in ax.texts]
+    assert {"dp4 c10", "dp4 c1", "dp4 c100", "dp2 c10"} <= set(texts)   # every run labelled
+    steps = [ln for ln in ax.lines if ln.get_drawstyle().startswith("steps")]
+    assert len(steps) == 1 and len(steps[0].get_xdata()) == 4           # the Pareto front
+    assert sum(isinstance(c, PathCollection) for c in ax.collections) >= 2
+    fig.savefig(tmp_path / "ce.png")
+    fig = stability_map(synthetic)
+    assert [a.get_title() for a in fig.axes][:2] == ["dp = 2 mm", "dp = 4 mm"]
+    assert any(t.get_text() == "rho at 0.30 s" for t in fig.axes[1].texts)   # guard, time
+    assert len(fig.axes[1].collections) >= 4       # 3 runs + the tensile ring of "boom"
+    fig.savefig(tmp_path / "sm.png")
+
+
+# -- the workflow -------------------------------------------------------------------
+@pytest.mark.parametrize("plan,n", [("config/plans/sensitivity.tsv", None),
+                                    ("config/plans/sensitivity_full.tsv", None)])
+def test_dry_run_of_the_plans(tmp_path, plan, n):
+    rows = pd.read_csv(REPO / plan, sep="\t", comment="#")
+    res = snakemake(tmp_path, "-n", "--cores", "2", "sensitivity",
+                    extra_config={"sensitivity_plan": plan})
+    assert res.returncode == 0, res.stderr + res.stdout
+    counts = jobs(res.stdout)
+    assert counts["sensitivity_run"] == len(rows)
+    assert counts["sensitivity_reduce"] == 1
+    assert counts["sensitivity_cost_error"] == 1 and counts["sensitivity_stability_map"] == 1
+
+
+def test_plan_rows_become_valid_run_files():
+    from sph.config import validate
+
+    for plan in ("sensitivity.tsv", "sensitivity_full.tsv"):
+        rows = pd.read_csv(REPO / "config/plans" / plan, sep="\t", comment="#")
+        assert list(rows.columns) == list(PLAN_COLUMNS)
+        assert set(rows["viscosity"]) <= {"implicit", "explicit"}
+        assert set(rows["shifting"]) <= {"on", "off"}
+        for r in rows.itertuples():
+            cfg = _run_file(r)
+            validate(cfg, source=f"{plan}:{r.run_id}")
+
+
+def _run_file(r, **time):
+    cfg = copy.deepcopy(BASE)
+    cfg["numerics"].update(c0=float(r.c0), dp=float(r.dp), h_over_dp=float(r.h_over_dp),
+                           cfl=float(r.cfl), viscosity=r.viscosity,
+                           density_diffusion=float(r.density_diffusion))
+    cfg["numerics"]["shifting"] = {"enabled": r.shifting == "on"}
+    cfg["phases"][0]["mu_reg"] = float(r.mu_reg)
+    cfg["time"].update(time)
+    return cfg
+
+
+# -- pinned stability boundaries (the campaign's scene at dp = 8 mm, a few seconds) ---
+def _flume(tmp_path, name, t_end, **row):
+    from sph.config import validate
+    from sph.simulation import run_simulation
+
+    r = dict(c0=10.0, dp=0.008, h_over_dp=1.3, cfl=0.2, viscosity="implicit",
+             density_diffusion=0.1, shifting="on", mu_reg=1e4)
+    r.update(row)
+    cfg = validate(_run_file(pd.Series(r), t_end=t_end, output_interval=0.1))
+    return run_simulation(cfg, tmp_path / name, progress="none", threads=1)
+
+
+def test_c0_1_is_stopped_by_the_density_guard_and_c0_10_is_stable(tmp_path):
+    # failure mode: too small a speed of sound (Mach ~ 1 in the dam break). Measured
+    # 2026-12-13: c0 = 1 m/s tripped "density out of range" at 0.53 s at dp = 8 mm
+    # (0.1 s at dp = 4 mm); c0 = 10 m/s completes.
+    bad = _flume(tmp_path, "c1", 0.7, c0=1.0)
+    assert bad["status"] == "failed"
+    assert bad["failure"]["guard"] == "density out of range"
+    good = _flume(tmp_path, "c10", 0.7, c0=10.0)
+    assert good["status"] == "completed"
+
+# Explicit viscosity above its bound being caught by a guard while implicit at the same
+# step is stable is pinned in tests/test_guards.py (test_explicit_viscosity_above_its_
+# bound_blows_up_and_is_caught, test_implicit_viscosity_at_the_acoustic_step_is_stable_
+# and_right); in the flume at dp = 8 mm, mu_reg = 1e4, explicit at cfl = 1 stayed stable.
