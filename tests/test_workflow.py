@@ -16,7 +16,10 @@ import yaml
 from analysis.figures import catalogue
 
 REPO = Path(__file__).parents[1]
-PLANS = sorted((REPO / "config" / "plans").glob("*.tsv"))
+# the campaign plans (the sensitivity plans have their own columns and their own dry-run
+# test in tests/test_sensitivity.py)
+PLANS = sorted(p for p in (REPO / "config" / "plans").glob("*.tsv")
+               if not p.name.startswith("sensitivity"))
 
 
 def snakemake(workdir: Path, *args: str, extra_config: dict | None = None):
