@@ -77,7 +77,7 @@ def entrainment_figure(ds: xr.Dataset, resolution: str | None = None,
             for th in thr:
                 y = sel["entrainment_rate_window"].sel(threshold=th, window=w)
                 ref = np.isclose(th, reference)
-                ax.plot(sel["G_d"], y, "o-" if ref else "--", color=col,
+                ax.plot(sel["G_d"], y, "o-" if ref else "s--", color=col, ms=6 if ref else 4,
                         alpha=1.0 if ref else 0.35, lw=1.2 if ref else 0.8,
                         label=_gamma_label(sel) if ref else None)
     for ax, w in zip(axes[0], windows, strict=True):
