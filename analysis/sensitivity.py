@@ -2,7 +2,8 @@
 
 Reads only what ``sph run`` writes (``frames.nc``, ``run.json``) for each row of a
 sensitivity plan (``config/plans/sensitivity*.tsv``: run_id, c0, mu_reg, dp, h_over_dp,
-cfl, viscosity, shifting, density_diffusion) and gives, per run:
+cfl, viscosity, shifting, density_diffusion; ``c0`` may be ``auto``, the solver's choice
+from the scene, whose value ``run.json`` records) and gives, per run:
 
 * **cost**: ``wall_seconds`` (the stepping loop, from run.json), ``core_seconds`` =
   wall x numba threads, ``particle_steps`` = particles (walls included) x steps, ``steps``;
@@ -120,6 +121,8 @@ def run_measures(run_dir: str | Path, z_grid: np.ndarray) -> dict:
         "t_reached": float(rec.get("time", math.nan)),
         "cg_iterations_mean": float((rec.get("viscous_solver") or {}).get(
             "iterations_mean", math.nan) or math.nan),
+        # the c0 the run used (c0: auto resolves it from the scene, sph/soundspeed.py)
+        "c0_used": float((rec.get("sound_speed") or {}).get("c0", math.nan)),
     }
     counts = rec.get("dt_active_limit_counts") or {}
     out["dt_bound"] = max(counts, key=counts.get) if counts else ""
@@ -189,6 +192,7 @@ def reduce_runs(plan: pd.DataFrame, run_dirs: dict[str, str | Path],
     if missing:
         raise ValueError(f"sensitivity plan: missing columns {missing}")
     plan["run_id"] = plan["run_id"].astype(str)
+    c0_auto = plan["c0"].astype(str).str.strip() == "auto"
     dp_min = float(plan["dp"].min())
     z_grid = dp_min * (np.arange(int(np.ceil(0.2 / dp_min))) + 0.5)
     meas = [run_measures(run_dirs[r], z_grid) for r in plan["run_id"]]
@@ -196,6 +200,10 @@ def reduce_runs(plan: pd.DataFrame, run_dirs: dict[str, str | Path],
     get = lambda key: np.array([m.get(key, math.nan) for m in meas])  # noqa: E731
     profiles = np.vstack([m["profile"] for m in meas]) if n else np.zeros((0, len(z_grid)))
     completed = get("status") == "completed"
+    # c0 as used: the plan's value, or for c0 = auto the one run.json records (NaN if
+    # the run never started)
+    plan["c0"] = np.where(c0_auto, get("c0_used"), pd.to_numeric(
+        plan["c0"].where(~c0_auto), errors="coerce")).astype(float)
 
     ref_idx = np.full(n, -1)
     order = _reference_order(plan)
@@ -230,7 +238,10 @@ def reduce_runs(plan: pd.DataFrame, run_dirs: dict[str, str | Path],
     ids = plan["run_id"].to_numpy(dtype=object)
     ds = xr.Dataset(
         {
-            "c0": var(plan["c0"], "m s-1", "numerical speed of sound"),
+            "c0": var(plan["c0"], "m s-1", "numerical speed of sound (as used)"),
+            "c0_auto": var(c0_auto.to_numpy().astype("i1"), "1",
+                           "c0 chosen by the solver from the scene (plan c0 = auto)",
+                           flag_values=np.array([0, 1], "i1"), flag_meanings="no yes"),
             "mu_reg": var(plan["mu_reg"], "Pa s", "viscosity cap of the regularised law"),
             "dp": var(plan["dp"], "m", "particle spacing"),
             "h_over_dp": var(plan["h_over_dp"], "1", "smoothing length over spacing"),

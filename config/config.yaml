@@ -15,8 +15,11 @@ gravity: {g: 9.81, slope_deg: 20.0}
 flume: {x_gate: -1.26, reservoir_length: 0.40, reservoir_area: 0.05,
         bed_length: 0.30, runout_length: 0.30}
 
-# dam-break segment: until the front reaches stop_at_front_x (or t_end)
-dambreak: {stop_at_front_x: -0.083, t_end: 5.0}
+# dam-break segment: until the front reaches stop_at_front_x (or t_end); frames every
+# 0.25 s (no diagnostic or figure reads them: the downstream segments start from its state)
+dambreak: {stop_at_front_x: -0.083, t_end: 5.0, output_interval: 0.25}
 # downstream segments: t_end on the segment clock (science.md section 3)
 downstream: {t_end: 10.0}
+# downstream frame interval [s] (the study wrote 0.01 s): the diagnostics average the
+# surge body and interface stress over frames and differentiate the entrained volume
 output_interval: 0.05

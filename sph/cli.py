@@ -20,10 +20,11 @@ def _cmd_run(args) -> int:
         return EXIT_BAD_CONFIG
     from .restart import RestartError
     from .simulation import ResumeError, run_simulation
+    from .soundspeed import SoundSpeedError
     try:
         rec = run_simulation(cfg, args.output, progress=args.progress, resume=args.resume,
                              threads=args.threads, restart_from=args.restart_from)
-    except (ResumeError, RestartError) as exc:
+    except (ResumeError, RestartError, SoundSpeedError) as exc:
         print(f"sph run: {exc}", file=sys.stderr)
         return EXIT_BAD_CONFIG
     if rec["status"] != "completed":
@@ -61,12 +62,16 @@ def _cmd_scene(args) -> int:
         print(f"sph scene: {exc}", file=sys.stderr)
         return EXIT_BAD_CONFIG
     from .scenes import build_scene
+    from .soundspeed import resolve
     try:
+        run, sound = resolve(run.config, run, lambda r: build_scene(
+            r.config["scene"], r.phases, r.numerics).particles)
         scene = build_scene(run.config["scene"], run.phases, run.numerics)
     except ValueError as exc:
         print(f"sph scene: {exc}", file=sys.stderr)
         return EXIT_BAD_CONFIG
-    facts = {"particles": scene.particles.n, "dp": run.numerics.dp, **scene.info}
+    facts = {"particles": scene.particles.n, "dp": run.numerics.dp, "c0": run.numerics.c0,
+             "sound_speed": sound, **scene.info}
     print(json.dumps(facts, indent=2, default=float))
     if args.png:
         from .draw import draw_scene

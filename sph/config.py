@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -57,6 +58,8 @@ def _allowed(schema: dict) -> str:
         return "one of " + ", ".join(repr(v) for v in schema["enum"])
     if "const" in schema:
         return repr(schema["const"])
+    if "oneOf" in schema:
+        return " or ".join(_allowed(s) for s in schema["oneOf"])
     parts = []
     t = schema.get("type")
     if t:
@@ -119,6 +122,9 @@ def _cross_checks(cfg: dict) -> list[str]:
             out.append(f"key 'phases.{i}.mu_reg': {ph['mu_reg']} caps a Newtonian "
                        f"viscosity k = {ph['k']}; allowed: mu_reg >= k")
     s = cfg["scene"]
+    if num["c0"] == "auto" and s["type"] == "channel" and "expected_velocity" not in num:
+        out.append("key 'numerics.c0': auto has no velocity estimate for a 'channel' scene; "
+                   "allowed: a number, or auto with numerics.expected_velocity")
     if s["type"] == "dambreak":
         if s["column_width"] > s["tank_length"] or s["column_height"] > s["tank_height"]:
             out.append("key 'scene': the column must fit in the tank "
@@ -180,6 +186,8 @@ class Run:
         phases = PhaseTable([Phase(**p) for p in cfg["phases"]])
         n = dict(cfg["numerics"])
         n["shifting"] = Shifting(**n["shifting"])
+        # c0: auto is resolved from the scene (`sph.soundspeed.resolve`); NaN until then
+        n["c0"] = math.nan if n["c0"] == "auto" else float(n["c0"])
         n.update(g=cfg["gravity"]["g"], slope_deg=cfg["gravity"]["slope_deg"])
         return cls(cfg, phases, Numerics(**n))
 

@@ -127,7 +127,8 @@ class FrameWriter:
     """Appends frames to ``frames.nc`` (under a temporary name until `close`)."""
 
     def __init__(self, path: str | Path, pa: Particles, phases, config: dict,
-                 segment_start: float, resume_at: int | None = None):
+                 segment_start: float, resume_at: int | None = None,
+                 extra_attrs: dict | None = None):
         self.path = Path(path)
         self.part = self.path.with_name(self.path.name + ".part")
         fluid_ids = np.sort(pa.pid[pa.kind != KIND_WALL])
@@ -147,7 +148,8 @@ class FrameWriter:
         ds = netCDF4.Dataset(self.part, "w", format="NETCDF4")
         self.ds = ds
         self.index = 0
-        ds.setncatts({**global_attrs(config, "SPH particle frames"), "featureType": "trajectory"})
+        ds.setncatts({**global_attrs(config, "SPH particle frames"), "featureType": "trajectory",
+                      **(extra_attrs or {})})
         ds.createDimension("time", None)
         ds.createDimension("particle", len(fluid_ids))
         v = ds.createVariable("time", "f8", ("time",))

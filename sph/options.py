@@ -27,6 +27,9 @@ class Numerics:
     dp: float
     c0: float
     h_over_dp: float = 1.3
+    mach_max: float = 0.1               # c0: auto (sph.soundspeed)
+    density_variation_max: float = 0.03
+    expected_velocity: float | None = None
     gamma: float = 7.0
     cfl: float = 0.2
     rho_min: float = 500.0

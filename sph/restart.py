@@ -16,12 +16,16 @@ differ.
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 
 from .io import read_state
 from .particles import KIND_FLUID, KIND_WALL, PERSISTENT_FLOAT, PERSISTENT_INT, Particles
 from .scenes import build_scene
+from .scenes.flume import layout
+from .soundspeed import AUTO, remap_density
+from .soundspeed import resolve as resolve_c0
 
 # scene keys that may differ between the dam-break segment and a downstream one
 BED_KEYS = ("bed_depth",)
@@ -39,7 +43,8 @@ def _mismatches(old: dict, new: dict) -> list[str]:
     for key in sorted(set(so) | set(sn)):
         if key not in BED_KEYS and so.get(key) != sn.get(key):
             out.append(f"scene.{key}: {so.get(key)!r} in the state, {sn.get(key)!r} here")
-    for key in ("dp", "h_over_dp", "c0", "gamma"):
+    # c0 may differ: the densities are mapped to the new Tait law (`state_c0`)
+    for key in ("dp", "h_over_dp", "gamma"):
         if old["numerics"][key] != new["numerics"][key]:
             out.append(f"numerics.{key}: {old['numerics'][key]!r} in the state, "
                        f"{new['numerics'][key]!r} here")
@@ -50,18 +55,48 @@ def _mismatches(old: dict, new: dict) -> list[str]:
     return out
 
 
-def restart_particles(state_path, config: dict, run) -> tuple[Particles, float, int, object,
-                                                               dict]:
-    """Particles, time, steps, scene and the state's attributes for a restart."""
+def _read(state_path):
     try:
         old_pa, t0, steps0, attrs = read_state(state_path)
         old_cfg = json.loads(attrs["run_config"])
     except (OSError, KeyError, ValueError) as exc:
         raise RestartError(f"{state_path}: not a readable sph state file ({exc})") from None
+    return old_pa, t0, steps0, attrs, old_cfg
+
+
+def state_c0(attrs: dict, old_cfg: dict, state_path) -> float:
+    """The speed of sound the state's densities belong to."""
+    if "c0" in attrs:
+        return float(attrs["c0"])
+    c0 = old_cfg["numerics"]["c0"]
+    if c0 == AUTO:
+        raise RestartError(f"{state_path}: written with c0: auto but without the chosen c0 "
+                           "(an older sph); rerun that segment")
+    return float(c0)
+
+
+def restart_sound_speed(state_path, config: dict, run):
+    """``(run, choice)``: ``run`` with ``c0`` resolved for this segment
+    (`sph.soundspeed`; with ``c0: auto`` from the state's flow and the bed's depth)."""
+    old_pa, _, _, _, _ = _read(state_path)
+    info = layout(config["scene"], run.numerics)
+    rho_b = run.phases.rho0[1] if len(run.phases) > 1 else run.phases.rho0[0]
+    g_n = run.numerics.g * math.cos(math.radians(run.numerics.slope_deg))
+    return resolve_c0(config, run, None, restart_particles=old_pa,
+                      bed_pressure=rho_b * g_n * info["bed_depth"])
+
+
+def restart_particles(state_path, config: dict, run) -> tuple[Particles, float, int, object,
+                                                               dict]:
+    """Particles, time, steps, scene and the state's attributes for a restart."""
+    old_pa, t0, steps0, attrs, old_cfg = _read(state_path)
     problems = _mismatches(old_cfg, config)
     if problems:
         raise RestartError(f"{state_path} does not continue into this run file:\n"
                            + "\n".join(f"  - {p}" for p in problems))
+    num = run.numerics
+    remap_density(old_pa, run.phases, state_c0(attrs, old_cfg, state_path), num.c0,
+                  num.gamma, num.rho_min, num.rho_max)
     scene = build_scene(config["scene"], run.phases, run.numerics)
     new = scene.particles
     keep = old_pa.kind != KIND_WALL                      # surge (fluid and left ones)

@@ -25,6 +25,8 @@ from .config import Run
 from .integrate import Stepper, Unstable
 from .io import FrameWriter, code_version, read_state, write_json, write_state
 from .scenes import build_scene
+from .soundspeed import peak_measures
+from .soundspeed import resolve as resolve_c0
 
 log = logging.getLogger("sph")
 
@@ -58,6 +60,25 @@ class _Progress:
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
+
+
+def _peak_record(sound: dict, peak: list, restored: bool) -> dict:
+    """The peak Mach number and density variation over the frames, and a warning where
+    they exceed what ``c0: auto`` assumed (logged too: the run is not stopped)."""
+    out = {"measured_peak_mach": peak[0], "measured_peak_density_variation": peak[1],
+           "measured_over": "the frames of this attempt" if restored else "every frame"}
+    if sound["rule"] == "auto":
+        over = []
+        if peak[0] > sound["mach_max"]:
+            over.append(f"peak Mach {peak[0]:.3g} > mach_max {sound['mach_max']}")
+        if peak[1] > sound["density_variation_max"]:
+            over.append(f"peak density variation {peak[1]:.3g} > density_variation_max "
+                        f"{sound['density_variation_max']}")
+        if over:
+            out["warning"] = ("c0: auto under-estimated the flow (" + "; ".join(over)
+                              + "): give numerics.expected_velocity or a fixed c0")
+            log.warning(out["warning"])
+    return out
 
 
 class ResumeError(ValueError):
@@ -113,11 +134,15 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
     restored = False
     restart_info = {}
     if restart_from is not None:
-        from .restart import restart_particles
+        from .restart import restart_particles, restart_sound_speed
+        run, sound = restart_sound_speed(restart_from, config, run)
         pa_r, t_r, steps_r, scene, _ = restart_particles(restart_from, config, run)
         segment_start = t_r
         t_end = t_r + t_end
         restart_info = {"restart_from": str(restart_from), "restart_time": t_r}
+    else:
+        run, sound = resolve_c0(config, run, lambda r: build_scene(
+            config["scene"], r.phases, r.numerics).particles)
     if resume and ckpt_path.exists():
         pa, t0, steps0, frames_done, attrs = _read_checkpoint(ckpt_path, config)
         restored = True
@@ -135,8 +160,11 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
     stepper = Stepper(pa, run.phases, run.numerics, scene.domain, t=t0, steps=steps0,
                       restored=restored)
     compile_s = time.perf_counter() - wall0
+    c0 = run.numerics.c0
     writer = FrameWriter(outdir / "frames.nc", stepper.pa, run.phases, config,
-                         segment_start, resume_at=frames_done if frames_done else None)
+                         segment_start, resume_at=frames_done if frames_done else None,
+                         extra_attrs={"c0": c0})
+    peak = list(peak_measures(stepper.pa, run.phases, c0))
     record = {
         "status": "running", "code_version": code_version(), "config": config,
         "particles": int(stepper.pa.n), "fluid_particles": stepper.n_fluid,
@@ -169,12 +197,14 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
                     break
             n_frame += 1
             writer.write(stepper.t, stepper.pa, stepper.last_dt, stepper.steps)
+            peak = [max(a, b) for a, b in zip(peak, peak_measures(stepper.pa, run.phases, c0),
+                                              strict=True)]
             last_good = (stepper.pa.copy(), stepper.t, stepper.steps)
             bar.update(stepper.t, stepper)
             if time.perf_counter() - last_ckpt >= float(tcfg["checkpoint_interval"]):
                 writer.snapshot()
                 write_state(ckpt_path, stepper.pa, stepper.t, stepper.steps, config,
-                            {"frames_written": writer.index}, slot_order=True)
+                            {"frames_written": writer.index, "c0": c0}, slot_order=True)
                 last_ckpt = time.perf_counter()
     except Unstable as exc:
         failure = exc
@@ -196,6 +226,7 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         "particles_left_domain": stepper.n_out,
         "viscous_treatment": stepper.visc.name,
         "viscous_solver": stepper.visc.stats(),
+        "sound_speed": {**sound, **_peak_record(sound, peak, restored)},
     })
     if failure is None:
         record["status"] = "completed"
@@ -212,7 +243,7 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         log.error("run failed: %s", failure)
     writer.close()
     write_state(outdir / "state.nc", state[0], state[1], state[2], config,
-                {"status": record["status"], "segment_start": segment_start,
+                {"status": record["status"], "segment_start": segment_start, "c0": c0,
                  **({"event": event["event"], "event_time": event["event_time"]}
                     if event and failure is None else {}),
                  **restart_info})

@@ -13,6 +13,7 @@ import yaml
 
 from analysis.sensitivity import (
     PLAN_COLUMNS,
+    TENSILE_DP,
     pair_measures,
     pareto_front,
     profile_l2,
@@ -178,7 +179,9 @@ def test_plan_rows_become_valid_run_files():
 
 def _run_file(r, **time):
     cfg = copy.deepcopy(BASE)
-    cfg["numerics"].update(c0=float(r.c0), dp=float(r.dp), h_over_dp=float(r.h_over_dp),
+    c0 = str(r.c0).strip()
+    cfg["numerics"].update(c0=c0 if c0 == "auto" else float(c0), dp=float(r.dp),
+                           h_over_dp=float(r.h_over_dp),
                            cfl=float(r.cfl), viscosity=r.viscosity,
                            density_diffusion=float(r.density_diffusion))
     cfg["numerics"]["shifting"] = {"enabled": r.shifting == "on"}
@@ -208,6 +211,45 @@ def test_c0_1_is_stopped_by_the_density_guard_and_c0_10_is_stable(tmp_path):
     assert bad["failure"]["guard"] == "density out of range"
     good = _flume(tmp_path, "c10", 0.7, c0=10.0)
     assert good["status"] == "completed"
+
+def test_h_over_dp_2p8_goes_through_the_wall_and_1p3_is_stable(tmp_path):
+    # failure mode: a kernel too wide for the wall layers. Measured 2026-12-13 at dp = 8 mm:
+    # h/dp = 2.8 (the study's) stopped with "particle through a wall" at 0.44 s (0.22 s
+    # at dp = 4 mm); h/dp = 1.3 completes the 0.8 s.
+    bad = _flume(tmp_path, "h28", 0.6, h_over_dp=2.8)
+    assert bad["status"] == "failed"
+    assert bad["failure"]["guard"] == "particle through a wall"
+    good = _flume(tmp_path, "h13", 0.6, h_over_dp=1.3)
+    assert good["status"] == "completed"
+
+
+def _min_pair(run_dir, dp):
+    with xr.open_dataset(run_dir / "frames.nc") as fr:
+        return min(pair_measures(fr.x.values[k], fr.z.values[k], dp)[0]
+                   for k in range(fr.sizes["time"]))
+
+
+def test_tensile_pairing_with_and_without_shifting(tmp_path):
+    # failure mode: tensile pairing (validation.md section 6.1: a pair closer than 0.5 dp).
+    # Measured 2026-12-13 in the campaign's scene at dp = 8 mm over 0.4 s: with shifting
+    # the closest pair reaches 0.05 dp (0.04 by 0.8 s; consistent shifting and a smaller
+    # clamp do not help), without it 0.32 dp: both flagged. The collapse at the gate
+    # does it: the same material at rest in a tank keeps its lattice (1.0 dp).
+    on = _flume(tmp_path, "on", 0.4, shifting="on")
+    assert on["status"] == "completed" and _min_pair(tmp_path / "on", 0.008) < 0.1
+    off = _flume(tmp_path, "off", 0.4, shifting="off")
+    assert off["status"] == "completed"
+    assert 0.2 < _min_pair(tmp_path / "off", 0.008) < TENSILE_DP
+    from sph.config import validate
+    from sph.simulation import run_simulation
+    tank = validate({"scene": {"type": "still_tank", "width": 0.2, "depth": 0.1},
+                     "phases": [dict(BASE["phases"][0])], "gravity": {"g": 9.81},
+                     "numerics": {"dp": 0.008, "c0": 10.0},
+                     "time": {"t_end": 0.4, "output_interval": 0.1}})
+    assert run_simulation(tank, tmp_path / "tank", progress="none",
+                          threads=1)["status"] == "completed"
+    assert _min_pair(tmp_path / "tank", 0.008) > 0.9
+
 
 # Explicit viscosity above its bound being caught by a guard while implicit at the same
 # step is stable is pinned in tests/test_guards.py (test_explicit_viscosity_above_its_

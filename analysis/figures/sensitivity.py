@@ -30,7 +30,9 @@ GUARD_SHORT = {"density out of range": "rho", "non-finite state": "NaN",
 def label(ds: xr.Dataset, i: int) -> str:
     """Short settings label: 'dp4 c10' plus what differs from the defaults."""
     g = lambda k: ds[k].values[i]  # noqa: E731
-    parts = [f"dp{1000 * float(g('dp')):g}", f"c{float(g('c0')):g}"]
+    auto = "c0_auto" in ds and bool(g("c0_auto"))
+    parts = [f"dp{1000 * float(g('dp')):g}",
+             f"c-auto({float(g('c0')):.3g})" if auto else f"c{float(g('c0')):g}"]
     if not np.isclose(float(g("h_over_dp")), 1.3):
         parts.append(f"h{float(g('h_over_dp')):g}")
     if not np.isclose(float(g("cfl")), 0.2):

@@ -50,7 +50,14 @@ properties:
     required: [dp, c0]
     properties:
       dp: {type: number, exclusiveMinimum: 0, description: "particle spacing [m]"}
-      c0: {type: number, exclusiveMinimum: 0, description: "numerical speed of sound [m s-1]"}
+      c0:
+        description: "numerical speed of sound [m s-1], or auto: the smallest value keeping the Mach number at most mach_max and the hydrostatic density variation at most density_variation_max for the scene's expected velocity and deepest column (sph/soundspeed.py; the choice is recorded in run.json as sound_speed)"
+        oneOf:
+          - {type: number, exclusiveMinimum: 0}
+          - {const: auto}
+      mach_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "c0: auto keeps the expected velocity at most this fraction of c0"}
+      density_variation_max: {type: number, exclusiveMinimum: 0, maximum: 0.2, default: 0.03, description: "c0: auto keeps the hydrostatic density variation p/(rho0 c0^2) at most this"}
+      expected_velocity: {type: number, minimum: 0, description: "c0: auto: the flow's expected peak speed [m s-1] (default: the scene's estimate, sph/soundspeed.py)"}
       h_over_dp: {type: number, minimum: 1.0, maximum: 4.0, default: 1.3, description: "smoothing length over spacing (support 2h)"}
       gamma: {type: number, exclusiveMinimum: 1, default: 7.0, description: "Tait exponent"}
       cfl: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.2, description: "A_CFL of eq. A.1"}

@@ -28,7 +28,9 @@ def sensitivity_run(wildcards):
     run = _copy.deepcopy(SENS_BASE)
     run["name"] = f"sensitivity-{wildcards.srun}"
     num = run.setdefault("numerics", {})
-    num.update(c0=float(row["c0"]), dp=float(row["dp"]), h_over_dp=float(row["h_over_dp"]),
+    c0 = str(row["c0"]).strip()
+    num.update(c0=c0 if c0 == "auto" else float(c0), dp=float(row["dp"]),
+               h_over_dp=float(row["h_over_dp"]),
                cfl=float(row["cfl"]), viscosity=str(row["viscosity"]),
                density_diffusion=float(row["density_diffusion"]))
     num["shifting"] = {**num.get("shifting", {}), "enabled": str(row["shifting"]) == "on"}

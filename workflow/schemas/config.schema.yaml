@@ -52,6 +52,7 @@ properties:
     properties:
       stop_at_front_x: {type: number, default: -0.083, description: "[m]"}
       t_end: {type: number, exclusiveMinimum: 0, description: "[s] since the gate opened"}
+      output_interval: {type: number, exclusiveMinimum: 0, default: 0.25, description: "frame interval of the dam-break segment [s]; coarser than the downstream one because no diagnostic or figure reads these frames (the downstream segments start from its state.nc)"}
       checkpoint_interval: {type: number, exclusiveMinimum: 0, description: "wall seconds between checkpoints (default 600)"}
   downstream:
     type: object
