@@ -152,6 +152,9 @@ def campaign(runs: list[RunFiles], control: str | None = None,
     ds["G_d"] = ("run", G_d, {"units": "1", "long_name":
                               "dynamic yield number tau_y,b / |tau|_i"})
     ds["Gamma"] = ("run", Gamma, {"units": "1", "long_name": "depth ratio h_b / h_s"})
+    # c0: auto gives each segment its own speed of sound (deeper beds, stiffer law)
+    ds["c0"] = ("run", np.array([float(diags[i].attrs["c0"]) for i in ids]),
+                {"units": "m s-1", "long_name": "numerical speed of sound the run used"})
 
     def result(name):
         vals = np.stack([diags[i][name].values for i in ids]).astype(float)
@@ -201,8 +204,11 @@ def campaign(runs: list[RunFiles], control: str | None = None,
     ds.attrs.update(provenance(
         "Campaign of SPH surge/bed runs: numbers, results and regimes",
         code_version=str(a0.get("code_version", "")), inputs=[str(r.diagnostics) for r in runs]))
+    c0s = ds["c0"].values
+    ds.attrs["c0"] = (float(c0s[0]) if np.all(c0s == c0s[0])
+                      else f"{c0s.min():.3g}-{c0s.max():.3g}")
     ds.attrs.update(control=ctrl_id or "none", reach_time=reach_time,
-                    dp=float(a0["dp"]), c0=float(a0["c0"]), bed_length=float(a0["bed_length"]),
+                    dp=float(a0["dp"]), bed_length=float(a0["bed_length"]),
                     mu_reg_surge=float(a0["mu_reg_surge"]), slope_deg=float(a0["slope_deg"]),
                     comment=__doc__.split("\n\n", 1)[1])
     if ctrl_id is None:

@@ -64,7 +64,8 @@ def run_meta(frames: xr.Dataset) -> RunMeta:
         rho0=tuple(float(p.get("rho0", 1000.0)) for p in phases),
         tau_y=tuple(float(p.get("tau_y", 0.0)) for p in phases),
         mu_reg=tuple(float(p["mu_reg"]) for p in phases),
-        c0=float(cfg["numerics"]["c0"]),
+        # the c0 used: sph writes it as an attribute (c0: auto is chosen from the scene)
+        c0=float(frames.attrs.get("c0", cfg["numerics"]["c0"])),
         segment_start=seg,
         config=cfg,
         code_version=str(frames.attrs.get("code_version", "")),

@@ -105,9 +105,8 @@ def _frame_at(times: np.ndarray, t: float) -> int | None:
     return i if abs(times[i] - t) < 0.26 * (times[1] - times[0] if len(times) > 1 else 1) else None
 
 
-def run_measures(run_dir: str | Path, z_grid: np.ndarray) -> dict:
-    """Cost, stability and the raw quantities the errors need, for one run folder."""
-    run_dir = Path(run_dir)
+def _record(run_dir: Path) -> dict:
+    """Status, guard and cost of one run, from its run.json."""
     rec = json.loads((run_dir / "run.json").read_text())
     out = {
         "status": rec.get("status", "missing"),
@@ -128,6 +127,13 @@ def run_measures(run_dir: str | Path, z_grid: np.ndarray) -> dict:
     out["dt_bound"] = max(counts, key=counts.get) if counts else ""
     out["core_seconds"] = out["wall_seconds"] * out["threads"]
     out["particle_steps"] = float(out["particles"]) * out["steps"]
+    return out
+
+
+def run_measures(run_dir: str | Path, z_grid: np.ndarray) -> dict:
+    """Cost, stability and the raw quantities the errors need, for one run folder."""
+    run_dir = Path(run_dir)
+    out = _record(run_dir)
     out["profile"] = np.full(z_grid.shape, np.nan)
     out.update(front=math.nan, depth=math.nan, min_pair_dp=math.nan, clumped_fraction=math.nan)
     fpath = run_dir / "frames.nc"
@@ -319,6 +325,94 @@ def reduce_runs(plan: pd.DataFrame, run_dirs: dict[str, str | Path],
     return ds
 
 
+# -- the exact-solution group: the steady capped-HB film --------------------------------
+def film_measures(run_dir: str | Path) -> dict:
+    """Cost and the errors against the exact steady film of one film run (its last
+    frame): ``film_profile_l2``, the relative L2 error of the mass-weighted ``u(z)`` in
+    bins one dp high against `sph.exact.capped_film_profile` at the bins' mean heights,
+    and ``film_surface_error``, the top particle row's mean speed over the exact speed at
+    that row's mean height (in the plug: the surface speed), minus 1."""
+    from sph.exact import capped_film_profile
+
+    run_dir = Path(run_dir)
+    out = _record(run_dir)
+    out.update(film_profile_l2=math.nan, film_surface_error=math.nan)
+    fpath = run_dir / "frames.nc"
+    if out["status"] != "completed" or not fpath.exists():
+        return out
+    with open_frames(fpath) as fr:
+        meta = run_meta(fr)
+        ph = meta.config["phases"][0]
+        depth = float(meta.config["scene"]["depth"])
+        x, z, u = (fr[v].values[-1].astype(float) for v in ("x", "z", "u"))
+        mass = particle_mass(fr, meta)
+    ok = np.isfinite(x)
+    z, u, mass = z[ok], u[ok], mass[ok]
+    exact = lambda zz: capped_film_profile(  # noqa: E731
+        np.clip(zz, 0.0, depth), depth, meta.slope_deg, ph["tau_y"], ph["k"], ph["n"],
+        ph["mu_reg"], meta.rho0[0], meta.g)
+    edges = profile_edges(0.0, float(z.max()) + 0.5 * meta.dp, meta.dp)
+    mean, _ = binned_mean(z, u, edges, weights=mass)
+    zc, _ = binned_mean(z, z, edges, weights=mass)
+    good = np.isfinite(mean)
+    out["film_profile_l2"] = profile_l2(mean[good], exact(zc[good]))
+    top = z >= z.max() - 0.5 * meta.dp
+    out["film_surface_error"] = float(u[top].mean() / float(exact(z[top].mean())) - 1.0)
+    return out
+
+
+def reduce_film(plan: pd.DataFrame, run_dirs: dict[str, str | Path]) -> xr.Dataset:
+    """The exact-solution group's dataset (dim ``film_run``; variables ``film_*``)."""
+    plan = plan.reset_index(drop=True).copy()
+    c0_auto = plan["c0"].astype(str).str.strip() == "auto"
+    meas = [film_measures(run_dirs[r]) for r in plan["run_id"].astype(str)]
+    get = lambda key: np.array([m.get(key, math.nan) for m in meas])  # noqa: E731
+    c0 = np.where(c0_auto, get("c0_used"), pd.to_numeric(plan["c0"].where(~c0_auto),
+                                                         errors="coerce")).astype(float)
+    err = get("film_profile_l2").astype(float)
+    cost = get("core_seconds").astype(float)
+
+    def var(values, units, long_name, **attrs):
+        return ("film_run", np.asarray(values), {"units": units, "long_name": long_name,
+                                                 **attrs})
+
+    obj = lambda col: plan[col].astype(str).to_numpy(dtype=object)  # noqa: E731
+    return xr.Dataset(
+        {
+            "film_c0": var(c0, "m s-1", "numerical speed of sound (as used)"),
+            "film_c0_auto": var(c0_auto.to_numpy().astype("i1"), "1", "c0 = auto",
+                                flag_values=np.array([0, 1], "i1"), flag_meanings="no yes"),
+            "film_mu_reg": var(plan["mu_reg"].astype(float), "Pa s", "viscosity cap"),
+            "film_dp": var(plan["dp"].astype(float), "m", "particle spacing"),
+            "film_h_over_dp": var(plan["h_over_dp"].astype(float), "1", "h / dp"),
+            "film_cfl": var(plan["cfl"].astype(float), "1", "CFL factor A_CFL"),
+            "film_viscosity": var(obj("viscosity"), "1", "viscous treatment"),
+            "film_shifting": var(obj("shifting"), "1", "particle shifting (on|off)"),
+            "film_density_diffusion": var(plan["density_diffusion"].astype(float), "1",
+                                          "density-diffusion delta (0 = off)"),
+            "film_status": var(np.array([m["status"] for m in meas], dtype=object), "1",
+                               "run status from run.json"),
+            "film_guard": var(np.array([m["guard"] for m in meas], dtype=object), "1",
+                              "stability guard that stopped the run ('' if none)"),
+            "film_core_seconds": var(cost, "s", "wall seconds x threads"),
+            "film_steps": var(get("steps").astype(int), "1", "time steps"),
+            "film_particles": var(get("particles").astype(int), "1",
+                                  "particles, walls included"),
+            "film_profile_l2": var(err, "1", "relative L2 error of u(z) against the exact "
+                                   "steady capped-HB film (sph.exact.capped_film_profile)",
+                                   sampling="last frame (t = 1.2 s), bins one dp high"),
+            "film_surface_error": var(get("film_surface_error").astype(float), "1",
+                                      "surface speed over the exact one, minus 1",
+                                      sampling="last frame, top particle row"),
+            "film_pareto": var(pareto_front(cost, err).astype("i1"), "1",
+                               "on the Pareto front (film_core_seconds, film_profile_l2)",
+                               flag_values=np.array([0, 1], "i1"), flag_meanings="no yes"),
+        },
+        coords={"film_run": ("film_run", plan["run_id"].astype(str).to_numpy(dtype=object),
+                             {"long_name": "run id (film plan row)"})},
+    )
+
+
 def table(ds: xr.Dataset) -> pd.DataFrame:
     """One row per run (every per-run variable), for the TSV and the README."""
     cols = [v for v in ds.data_vars if ds[v].dims == ("run",)]
@@ -335,12 +429,30 @@ def recommend(ds: xr.Dataset, mu_reg: float | None = None) -> pd.Series | None:
     return None if t.empty else t.sort_values("core_seconds").iloc[0]
 
 
+def film_table(ds: xr.Dataset) -> pd.DataFrame:
+    """One row per film run (the ``film_*`` variables, prefix dropped)."""
+    cols = [v for v in ds.data_vars if ds[v].dims == ("film_run",)]
+    return pd.DataFrame({"run_id": ds["film_run"].values,
+                         **{c.removeprefix("film_"): ds[c].values for c in cols}})
+
+
+def _write_tsv(frame: pd.DataFrame, path) -> None:
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    frame.to_csv(tmp, sep="\t", index=False, float_format="%.6g")
+    tmp.replace(path)
+
+
 def write_sensitivity(plan: pd.DataFrame, run_dirs: dict, nc_path, tsv_path,
-                      plan_file: str = "") -> xr.Dataset:
+                      plan_file: str = "", film_plan: pd.DataFrame | None = None,
+                      film_dirs: dict | None = None, film_tsv_path=None) -> xr.Dataset:
+    """Reduce both groups and write ``sensitivity.nc`` (dims ``run`` and ``film_run``)
+    and the TSV tables."""
     ds = reduce_runs(plan, run_dirs, plan_file)
+    if film_plan is not None and len(film_plan):
+        ds = xr.merge([ds, reduce_film(film_plan, film_dirs)], combine_attrs="override")
     write_dataset(ds, nc_path)
-    tsv_path = Path(tsv_path)
-    tmp = tsv_path.with_name(f".{tsv_path.name}.tmp")
-    table(ds).to_csv(tmp, sep="\t", index=False, float_format="%.6g")
-    tmp.replace(tsv_path)
+    _write_tsv(table(ds), tsv_path)
+    if film_tsv_path is not None and "film_run" in ds.dims:
+        _write_tsv(film_table(ds), film_tsv_path)
     return ds

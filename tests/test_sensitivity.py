@@ -150,6 +150,70 @@ def test_charts_render_with_the_expected_artists(synthetic, tmp_path):
     fig.savefig(tmp_path / "sm.png")
 
 
+FILM = yaml.safe_load((REPO / "config/sensitivity/film.yaml").read_text())
+
+
+def _fake_film(folder: Path, rid, dp, scale=1.0, c0="auto", c0_used=3.4):
+    """A film run folder whose last frame is the exact steady film times ``scale``."""
+    from sph.exact import capped_film_profile
+
+    folder.mkdir(parents=True)
+    cfg = copy.deepcopy(FILM)
+    cfg["numerics"].update(dp=dp, c0=c0)
+    ph, depth = cfg["phases"][0], cfg["scene"]["depth"]
+    gx, gz = np.meshgrid(np.arange(12) * dp + dp / 2, np.arange(round(depth / dp)) * dp
+                         + dp / 2)
+    x, z = gx.ravel(), gz.ravel()
+    u = scale * capped_film_profile(z, depth, 24.0, ph["tau_y"], ph["k"], ph["n"],
+                                    ph["mu_reg"], 1000.0)
+    times = np.array([0.0, 1.2])
+    ds = xr.Dataset({"x": (("time", "particle"), np.tile(x, (2, 1))),
+                     "z": (("time", "particle"), np.tile(z, (2, 1))),
+                     "u": (("time", "particle"), np.vstack([0 * u, u])),
+                     "phase": ("particle", np.zeros(x.size, "i1")),
+                     "mass": ("particle", np.full(x.size, 1000 * dp * dp))},
+                    coords={"time": times, "t_segment": ("time", times)})
+    ds.attrs.update(run_config=json.dumps(cfg), c0=c0_used)
+    ds.to_netcdf(folder / "frames.nc")
+    (folder / "run.json").write_text(json.dumps(
+        {"status": "completed", "steps": 100, "wall_seconds": 4.0 / dp * 1e-3, "threads": 1,
+         "particles": x.size, "time": 1.2, "sound_speed": {"c0": c0_used}}))
+    return {"run_id": rid, "c0": c0, "mu_reg": 1e4, "dp": dp, "h_over_dp": 1.3,
+            "cfl": 0.2, "viscosity": "implicit", "shifting": "off", "density_diffusion": 0.1}
+
+
+def test_film_errors_against_the_exact_solution_and_auto_c0(tmp_path):
+    from analysis.figures.sensitivity import cost_error
+    from analysis.sensitivity import film_table, reduce_film
+
+    rows = [_fake_film(tmp_path / "exact", "exact", 0.002),
+            _fake_film(tmp_path / "fast", "fast", 0.004, scale=1.1, c0=10.0, c0_used=10.0)]
+    ds = reduce_film(pd.DataFrame(rows), {r["run_id"]: tmp_path / r["run_id"] for r in rows})
+    t = film_table(ds).set_index("run_id")
+    # the exact profile, binned at the lattice's own heights, has no error; 10 % faster
+    # everywhere is 10 % in L2 and at the surface
+    assert t.loc["exact", "profile_l2"] == pytest.approx(0.0, abs=1e-12)
+    assert t.loc["exact", "surface_error"] == pytest.approx(0.0, abs=1e-12)
+    assert t.loc["fast", "profile_l2"] == pytest.approx(0.1, rel=1e-6)
+    assert t.loc["fast", "surface_error"] == pytest.approx(0.1, rel=1e-6)
+    # c0 as used: run.json's choice for c0 = auto, the plan's value otherwise
+    assert t.loc["exact", "c0"] == 3.4 and t.loc["exact", "c0_auto"] == 1
+    assert t.loc["fast", "c0"] == 10.0 and t.loc["fast", "c0_auto"] == 0
+    merged = xr.merge([table_ds_stub(), ds], combine_attrs="override")
+    fig = cost_error(merged)
+    assert len(fig.axes) == 2 and fig.axes[1].get_yscale() == "log"
+    assert {"dp2 c-auto(3.4)", "dp4 c10"} <= {x.get_text() for x in fig.axes[1].texts}
+
+
+def table_ds_stub():
+    """A main-group dataset of one completed reference run (for the two-panel chart)."""
+    return xr.Dataset({k: ("run", np.array([v])) for k, v in {
+        "core_seconds": 1.0, "profile_l2": 0.0, "status": "completed", "mu_reg": 1e4,
+        "pareto": 1, "dp": 0.002, "c0": 10.0, "h_over_dp": 1.3, "cfl": 0.2,
+        "viscosity": "implicit", "shifting": "on", "density_diffusion": 0.1}.items()},
+        coords={"run": ["ref"]})
+
+
 # -- the workflow -------------------------------------------------------------------
 @pytest.mark.parametrize("plan,n", [("config/plans/sensitivity.tsv", None),
                                     ("config/plans/sensitivity_full.tsv", None)])
@@ -160,6 +224,8 @@ def test_dry_run_of_the_plans(tmp_path, plan, n):
     assert res.returncode == 0, res.stderr + res.stdout
     counts = jobs(res.stdout)
     assert counts["sensitivity_run"] == len(rows)
+    film = pd.read_csv(REPO / "config/plans/sensitivity_film.tsv", sep="\t", comment="#")
+    assert counts["sensitivity_film_run"] == len(film)
     assert counts["sensitivity_reduce"] == 1
     assert counts["sensitivity_cost_error"] == 1 and counts["sensitivity_stability_map"] == 1
 
@@ -167,18 +233,19 @@ def test_dry_run_of_the_plans(tmp_path, plan, n):
 def test_plan_rows_become_valid_run_files():
     from sph.config import validate
 
-    for plan in ("sensitivity.tsv", "sensitivity_full.tsv"):
+    for plan, base in (("sensitivity.tsv", BASE), ("sensitivity_full.tsv", BASE),
+                       ("sensitivity_film.tsv", FILM)):
         rows = pd.read_csv(REPO / "config/plans" / plan, sep="\t", comment="#")
         assert list(rows.columns) == list(PLAN_COLUMNS)
         assert set(rows["viscosity"]) <= {"implicit", "explicit"}
         assert set(rows["shifting"]) <= {"on", "off"}
         for r in rows.itertuples():
-            cfg = _run_file(r)
+            cfg = _run_file(r, base=base)
             validate(cfg, source=f"{plan}:{r.run_id}")
 
 
-def _run_file(r, **time):
-    cfg = copy.deepcopy(BASE)
+def _run_file(r, base=BASE, **time):
+    cfg = copy.deepcopy(base)
     c0 = str(r.c0).strip()
     cfg["numerics"].update(c0=c0 if c0 == "auto" else float(c0), dp=float(r.dp),
                            h_over_dp=float(r.h_over_dp),

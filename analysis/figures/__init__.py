@@ -54,7 +54,9 @@ def subtitle(attrs: dict, resolution: str | None = None) -> str:
     if "dp" in attrs:
         parts.append(f"dp = {1000 * float(attrs['dp']):.3g} mm")
     if "c0" in attrs:
-        parts.append(f"c0 = {float(attrs['c0']):.3g} m/s")
+        c0 = attrs["c0"]
+        parts.append(f"c0 = {c0:.3g} m/s" if isinstance(c0, (int, float, np.floating))
+                     else f"c0 = {c0} m/s")
     if "mu_reg_surge" in attrs:
         parts.append(f"mu_reg = {float(attrs['mu_reg_surge']) / 1000:.3g} kPa s")
     return ", ".join(parts)

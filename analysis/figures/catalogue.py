@@ -159,7 +159,8 @@ def make(spec: FigureSpec, out: str | Path, campaign: str | Path | None = None,
         if bed is not None and taus:
             for tau in sorted({taus[0], taus[-1]}):
                 phases.append({**bed, "tau_y": float(tau), "name": "bed"})
-        attrs = {"dp": rec["config"]["numerics"]["dp"], "c0": rec["config"]["numerics"]["c0"],
+        c0 = (rec.get("sound_speed") or {}).get("c0", rec["config"]["numerics"]["c0"])
+        attrs = {"dp": rec["config"]["numerics"]["dp"], "c0": c0,
                  "mu_reg_surge": phases[0]["mu_reg"]}
         fig = rheology.rheology_figure(phases, attrs, resolution)
     elif spec.family == "profile_development":

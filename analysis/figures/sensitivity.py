@@ -50,8 +50,53 @@ def _attrs(ds):
     return {}  # no subtitle: the runs differ in every numerics key
 
 
+def _film_label(ds: xr.Dataset, i: int) -> str:
+    """The film run's label, as `label` gives it for the main group."""
+    sub = xr.Dataset({k.removeprefix("film_"): ("run", ds[k].values)
+                      for k in ds.data_vars if ds[k].dims == ("film_run",)})
+    lab = label(sub, i)
+    shift = "shift" if str(ds["film_shifting"].values[i]) == "on" else ""
+    return " ".join(p for p in lab.split() if p != "noshift") + (f" {shift}" if shift else "")
+
+
+def _film_panel(ax, ds: xr.Dataset) -> None:
+    """Error against the exact steady film against cost, one colour per mu_reg."""
+    cost = ds["film_core_seconds"].values.astype(float)
+    err = ds["film_profile_l2"].values.astype(float)
+    mus = np.unique(ds["film_mu_reg"].values)
+    for j, mu in enumerate(mus):
+        col = GROUP_COLOURS[(j + 3) % len(GROUP_COLOURS)]
+        grp = np.flatnonzero(np.isclose(ds["film_mu_reg"].values, mu) & np.isfinite(err))
+        if not grp.size:
+            continue
+        ax.scatter(cost[grp], err[grp], color=col, s=28, zorder=3,
+                   label=f"film, mu_reg = {mu:g} Pa s")
+        for i in grp:
+            ax.annotate(_film_label(ds, i), (cost[i], err[i]), fontsize=6, xytext=(3, 2),
+                        textcoords="offset points", color="0.2")
+    front = np.flatnonzero(ds["film_pareto"].values == 1)
+    if front.size:
+        o = np.argsort(cost[front])
+        ax.step(cost[front][o], err[front][o], where="post", color="0.3", lw=1.0,
+                alpha=0.8, zorder=2, label="Pareto front")
+    for i in np.flatnonzero(ds["film_status"].values != "completed"):
+        ax.annotate(f"{_film_label(ds, i)}: {ds['film_guard'].values[i] or 'failed'}",
+                    (0.02, 0.02), xycoords="axes fraction", fontsize=6, color="#c0392b")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("cost [core-seconds]")
+    ax.set_ylabel("u(z) L2 error against the exact steady film [-]")
+    ax.set_title("exact solution: capped HB film (40 mm, 24 deg)", fontsize=9)
+    ax.legend(loc="best", fontsize=6)
+
+
 def cost_error(ds: xr.Dataset):
-    fig, ax = new_figure(figsize=(7.5, 5.2))
+    film = "film_run" in ds.dims and ds.sizes["film_run"] > 0
+    if film:
+        fig, (ax, fax) = new_figure(1, 2, figsize=(13.0, 5.2))
+        _film_panel(fax, ds)
+    else:
+        fig, ax = new_figure(figsize=(7.5, 5.2))
     cost = ds["core_seconds"].values.astype(float)
     err = ds["profile_l2"].values.astype(float)
     done = ds["status"].values == "completed"
@@ -84,6 +129,8 @@ def cost_error(ds: xr.Dataset):
     ax.set_yscale("log")
     ax.set_xlabel("cost [core-seconds]")
     ax.set_ylabel("velocity-profile L2 error against the finest run [-]")
+    if film:
+        ax.set_title("dam break: against the finest run", fontsize=9)
     ax.legend(loc="best", fontsize=6, ncol=2)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     return finish(fig, "Error against cost (profile at 0.4 s, 250 mm downstream of the gate)",

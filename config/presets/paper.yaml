@@ -2,3 +2,6 @@
 # h = 1.4 mm (h/dp = 2.8, about 100 neighbours), c0 = 25 m/s; with the study's cap
 # mu_reg = 1e4 Pa s in the run file's phases. About 200 000 surge particles: a GPU job.
 numerics: {dp: 0.0005, h_over_dp: 2.8, c0: 25.0}
+# Kept as the study's numerics (c0 fixed, h/dp 2.8). Our sensitivity chart found h/dp 2.8
+# stopped by 'particle through a wall' at dp = 4 and 8 mm (untested at 0.5 mm) and
+# c0: auto would choose a smaller c0 downstream; see README "Sensitivity campaign".

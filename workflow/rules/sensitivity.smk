@@ -13,20 +13,30 @@ SENS_PLAN = pd.read_csv(repo_path(SENS_PLAN_FILE), sep="\t", comment="#",
                         dtype={"run_id": str})
 _SENS_COLUMNS = ["run_id", "c0", "mu_reg", "dp", "h_over_dp", "cfl", "viscosity",
                  "shifting", "density_diffusion"]
-if list(SENS_PLAN.columns) != _SENS_COLUMNS:
-    raise ValueError(f"sensitivity plan {SENS_PLAN_FILE}: columns must be {_SENS_COLUMNS}, "
-                     f"got {list(SENS_PLAN.columns)}")
 if SENS_PLAN["run_id"].duplicated().any():
     raise ValueError(f"sensitivity plan {SENS_PLAN_FILE}: duplicate run_id")
 SENS_PLAN = SENS_PLAN.set_index("run_id", drop=False)
 SENS_FIGURES = ("sensitivity_cost_error", "sensitivity_stability_map")
+# the exact-solution group: the steady capped-HB film (config/sensitivity/film.yaml)
+SENS_FILM_PLAN_FILE = config.get("sensitivity_film_plan", "config/plans/sensitivity_film.tsv")
+SENS_FILM_BASE = yaml.safe_load(repo_path("config/sensitivity/film.yaml").read_text())
+SENS_FILM_PLAN = pd.read_csv(repo_path(SENS_FILM_PLAN_FILE), sep="\t", comment="#",
+                             dtype={"run_id": str})
+for _name, _plan in ((SENS_PLAN_FILE, SENS_PLAN), (SENS_FILM_PLAN_FILE, SENS_FILM_PLAN)):
+    if list(_plan.columns) != _SENS_COLUMNS:
+        raise ValueError(f"sensitivity plan {_name}: columns must be {_SENS_COLUMNS}, "
+                         f"got {list(_plan.columns)}")
+if set(SENS_FILM_PLAN["run_id"]) & set(SENS_PLAN["run_id"]) or \
+        SENS_FILM_PLAN["run_id"].duplicated().any():
+    raise ValueError(f"sensitivity plans: run ids must be unique across {SENS_PLAN_FILE} "
+                     f"and {SENS_FILM_PLAN_FILE}")
+SENS_FILM_PLAN = SENS_FILM_PLAN.set_index("run_id", drop=False)
 
 
-def sensitivity_run(wildcards):
-    """The run file of one plan row: the base scene with the row's numerics."""
-    row = SENS_PLAN.loc[wildcards.srun]
-    run = _copy.deepcopy(SENS_BASE)
-    run["name"] = f"sensitivity-{wildcards.srun}"
+def _row_run(base, row, name):
+    """A run file: ``base`` with the plan row's numerics."""
+    run = _copy.deepcopy(base)
+    run["name"] = name
     num = run.setdefault("numerics", {})
     c0 = str(row["c0"]).strip()
     num.update(c0=c0 if c0 == "auto" else float(c0), dp=float(row["dp"]),
@@ -35,6 +45,20 @@ def sensitivity_run(wildcards):
                density_diffusion=float(row["density_diffusion"]))
     num["shifting"] = {**num.get("shifting", {}), "enabled": str(row["shifting"]) == "on"}
     run["phases"][0]["mu_reg"] = float(row["mu_reg"])
+    return run
+
+
+def sensitivity_run(wildcards):
+    """The run file of one plan row: the campaign's scene with the row's numerics."""
+    return _row_run(SENS_BASE, SENS_PLAN.loc[wildcards.srun],
+                    f"sensitivity-{wildcards.srun}")
+
+
+def sensitivity_film_run(wildcards):
+    """The run file of one film row: the film with the row's numerics, 12 dp long."""
+    row = SENS_FILM_PLAN.loc[wildcards.frun]
+    run = _row_run(SENS_FILM_BASE, row, f"sensitivity-film-{wildcards.frun}")
+    run["scene"]["length"] = 12 * float(row["dp"])
     return run
 
 
@@ -59,18 +83,40 @@ rule sensitivity_run:
         "../scripts/simulate.py"
 
 
+use rule sensitivity_run as sensitivity_film_run with:
+    output:
+        state="results/sensitivity/film/{frun}/state.nc",
+        frames="results/sensitivity/film/{frun}/frames.nc",
+        record="results/sensitivity/film/{frun}/run.json",
+        runfile="results/sensitivity/film/{frun}/run.yaml",
+    wildcard_constraints:
+        frun="|".join(SENS_FILM_PLAN["run_id"]),
+    params:
+        run=sensitivity_film_run,
+    log:
+        "results/logs/sensitivity/film/{frun}.log",
+
+
 rule sensitivity_reduce:
     input:
         frames=expand("results/sensitivity/{srun}/frames.nc", srun=SENS_PLAN["run_id"]),
         records=expand("results/sensitivity/{srun}/run.json", srun=SENS_PLAN["run_id"]),
+        film_frames=expand("results/sensitivity/film/{frun}/frames.nc",
+                           frun=SENS_FILM_PLAN["run_id"]),
+        film_records=expand("results/sensitivity/film/{frun}/run.json",
+                            frun=SENS_FILM_PLAN["run_id"]),
     output:
         nc="results/sensitivity/sensitivity.nc",
         tsv=report("results/sensitivity/sensitivity.tsv",
                    caption="../report/sensitivity/table.rst", category="Sensitivity",
                    labels={"figure": "sensitivity table"}),
+        film_tsv=report("results/sensitivity/sensitivity_film.tsv",
+                        caption="../report/sensitivity/film_table.rst",
+                        category="Sensitivity", labels={"figure": "film (exact) table"}),
     params:
         plan=SENS_PLAN.reset_index(drop=True).to_dict("records"),
         plan_file=SENS_PLAN_FILE,
+        film_plan=SENS_FILM_PLAN.reset_index(drop=True).to_dict("records"),
     log:
         "results/logs/sensitivity/reduce.log",
     script:
@@ -100,4 +146,5 @@ rule sensitivity:
     input:
         "results/sensitivity/sensitivity.nc",
         "results/sensitivity/sensitivity.tsv",
+        "results/sensitivity/sensitivity_film.tsv",
         expand("results/sensitivity/figures/{sfig}.png", sfig=SENS_FIGURES),

@@ -62,6 +62,7 @@ properties:
       t_end: {type: number, exclusiveMinimum: 0, description: "[s] on the segment clock"}
       checkpoint_interval: {type: number, exclusiveMinimum: 0, description: "wall seconds between checkpoints (default 600)"}
   output_interval: {type: number, exclusiveMinimum: 0, default: 0.05, description: "frame interval [s]"}
+  sensitivity_film_plan: {type: string, description: "the sensitivity campaign's exact-solution group (TSV, same columns; default config/plans/sensitivity_film.tsv): the steady capped-HB film of config/sensitivity/film.yaml"}
   sensitivity_plan: {type: string, description: "the sensitivity campaign's plan (TSV; default config/plans/sensitivity.tsv, the full grid config/plans/sensitivity_full.tsv): run_id, c0, mu_reg, dp, h_over_dp, cfl, viscosity, shifting, density_diffusion"}
   sensitivity_base: {type: string, description: "the sensitivity campaign's scene, a run file (default config/sensitivity/base.yaml)"}
   analysis:
