@@ -371,6 +371,10 @@ def reduce_film(plan: pd.DataFrame, run_dirs: dict[str, str | Path]) -> xr.Datas
                                                          errors="coerce")).astype(float)
     err = get("film_profile_l2").astype(float)
     cost = get("core_seconds").astype(float)
+    pareto = np.zeros(len(plan), bool)
+    for _mu, grp in plan.groupby("mu_reg"):          # each cap is its own exact solution
+        idx = np.asarray(grp.index)
+        pareto[idx] = pareto_front(cost[idx], err[idx])
 
     def var(values, units, long_name, **attrs):
         return ("film_run", np.asarray(values), {"units": units, "long_name": long_name,
@@ -404,8 +408,8 @@ def reduce_film(plan: pd.DataFrame, run_dirs: dict[str, str | Path]) -> xr.Datas
             "film_surface_error": var(get("film_surface_error").astype(float), "1",
                                       "surface speed over the exact one, minus 1",
                                       sampling="last frame, top particle row"),
-            "film_pareto": var(pareto_front(cost, err).astype("i1"), "1",
-                               "on the Pareto front (film_core_seconds, film_profile_l2)",
+            "film_pareto": var(pareto.astype("i1"), "1", "on the Pareto front of its "
+                               "mu_reg group (film_core_seconds, film_profile_l2)",
                                flag_values=np.array([0, 1], "i1"), flag_meanings="no yes"),
         },
         coords={"film_run": ("film_run", plan["run_id"].astype(str).to_numpy(dtype=object),

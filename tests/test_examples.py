@@ -6,6 +6,7 @@ import pytest
 
 from sph.config import Run, load
 from sph.scenes import build_scene
+from sph.soundspeed import resolve
 
 CONFIG = Path(__file__).parents[1] / "config"
 FILES = sorted([*(CONFIG / "scenes").glob("*.yaml"), *(CONFIG / "flume").glob("[!_]*.yaml")])
@@ -18,6 +19,9 @@ def test_there_are_examples():
 @pytest.mark.parametrize("path", FILES, ids=[p.stem for p in FILES])
 def test_example_is_valid(path):
     run = Run.from_config(load(path))
+    run, _ = resolve(run.config, run, lambda r: build_scene(
+        r.config["scene"], r.phases, r.numerics).particles)    # c0: auto (the presets)
+    assert run.numerics.c0 > 0.0
     scene = build_scene(run.config["scene"], run.phases, run.numerics)
     assert scene.particles.n_fluid > 0 and scene.particles.n_wall > 0
 

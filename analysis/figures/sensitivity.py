@@ -74,11 +74,11 @@ def _film_panel(ax, ds: xr.Dataset) -> None:
         for i in grp:
             ax.annotate(_film_label(ds, i), (cost[i], err[i]), fontsize=6, xytext=(3, 2),
                         textcoords="offset points", color="0.2")
-    front = np.flatnonzero(ds["film_pareto"].values == 1)
-    if front.size:
-        o = np.argsort(cost[front])
-        ax.step(cost[front][o], err[front][o], where="post", color="0.3", lw=1.0,
-                alpha=0.8, zorder=2, label="Pareto front")
+        front = grp[ds["film_pareto"].values[grp] == 1]
+        if front.size:
+            o = np.argsort(cost[front])
+            ax.step(cost[front][o], err[front][o], where="post", color=col, lw=1.0,
+                    alpha=0.8, zorder=2, label=f"Pareto front (mu_reg = {mu:g})")
     for i in np.flatnonzero(ds["film_status"].values != "completed"):
         ax.annotate(f"{_film_label(ds, i)}: {ds['film_guard'].values[i] or 'failed'}",
                     (0.02, 0.02), xycoords="axes fraction", fontsize=6, color="#c0392b")
