@@ -12,6 +12,14 @@ Scenes (25 k particles each):
   symplectic integrator (two force evaluations, four neighbour passes per step, plus
   the viscous solve).
 
+* ``paper-downstream`` (not in the default list; about 250 000 particles, a GPU job): the
+  flume of the campaign at the ``paper`` preset (dp = 0.5 mm, h/dp = 2.8, c0 = 25 m/s)
+  with a 12 mm bed of 98 Pa, the downstream segment's scene and settings, timed from
+  rest over a short stretch; it prints the projected wall time of a full 10 s
+  downstream segment, ``10 s x wall seconds per simulated second`` of the stretch (a
+  flowing surge takes about the same acoustic time step but rebuilds its neighbour
+  list more often, so the projection is a lower bound of the order of the cost).
+
 and, timing the viscous treatments against each other (`bench_film`):
 
 * ``film-cap``: the HB film of validation.md section 1.1 (theta = 24 deg, h = 40 mm, 20
@@ -38,6 +46,7 @@ import numba
 import numpy as np
 
 from . import exact
+from .backend import make_stepper
 from .integrate import Stepper
 from .options import Numerics, Shifting
 from .particles import KIND_FLUID, Phase, PhaseTable
@@ -57,41 +66,63 @@ SCENES = {
         phases=[Phase("carbopol", 1000.0, 58.0, 35.0, 0.33, 10.0)],
         numerics=dict(dp=0.01, c0=_C0, h_over_dp=1.3, viscosity="implicit",
                       density_diffusion=0.1, integrator="symplectic")),
+    "paper-downstream": dict(
+        phases=[Phase("surge", 1000.0, 58.0, 35.0, 0.33, 1e4),
+                Phase("bed", 1000.0, 98.0, 35.0, 0.33, 1e4)],
+        numerics=dict(dp=0.0005, h_over_dp=2.8, c0=25.0),
+        geometry={"type": "flume", "bed_depth": 0.012}, slope_deg=20.0,
+        segment_seconds=10.0),
 }
+DEFAULT_SCENES = ("pysph-dambreak", "hb-dambreak")
 FILM_SCENES = ("film-cap",)
 _FILM = dict(slope_deg=24.0, depth=0.040, nz=20, mu_reg=1e4, c0=10.0)
 
 
-def bench_scene(name: str, steps: int = 200, warmup: int = 20) -> dict:
+def _nbytes(a) -> int:
+    return int(a.size) * a.dtype.itemsize
+
+
+def bench_scene(name: str, steps: int = 200, warmup: int = 20,
+                backend: str = "cpu") -> dict:
     """Time ``steps`` steps of scene ``name`` after ``warmup`` untimed ones."""
     spec = SCENES[name]
-    num = Numerics(**spec["numerics"], g=9.81, slope_deg=0.0)
+    num = Numerics(**spec["numerics"], g=9.81, slope_deg=spec.get("slope_deg", 0.0))
     phases = PhaseTable(spec["phases"])
-    scene = build_scene(_GEOMETRY, phases, num)
-    st = Stepper(scene.particles, phases, num, scene.domain)
+    scene = build_scene(spec.get("geometry", _GEOMETRY), phases, num)
+    st = make_stepper(backend, scene.particles, phases, num, scene.domain)
     for _ in range(warmup):
         st.advance()
     for k in st.timers:
         st.timers[k] = 0.0
+    t_start = st.t
     t0 = time.perf_counter()
     for _ in range(steps):
         st.advance()
     wall = time.perf_counter() - t0
-    n = st.pa.n
-    mem = st.pa.nbytes() + st.nl.nbr.nbytes + st.nl.nn.nbytes + st.nl.keys.nbytes * 2
+    pa = st.pa
+    n = pa.n
+    mem = pa.nbytes() + _nbytes(st.nl.nbr) + _nbytes(st.nl.nn) + _nbytes(st.nl.keys) * 2
     split = {k: v / wall for k, v in st.timers.items()}
     split["other"] = max(0.0, 1.0 - sum(split.values()))
-    return {
-        "code": "sph", "scene": name, "particles": n, "steps": steps, "wall_s": wall,
+    simulated = st.t - t_start
+    out = {
+        "code": "sph", "scene": name, "backend": st.backend, "device": st.device,
+        "particles": n, "steps": steps, "wall_s": wall,
         "particle_steps_per_s": n * steps / wall,
-        "mean_neighbours": st.nl.mean_neighbours(st.pa, st.h),
+        "mean_neighbours": st.nl.mean_neighbours(pa, st.h),
         "threads": numba.get_num_threads(), "time_fraction": split,
         "bytes_per_particle": mem / n, "neighbour_builds": st.nl.builds,
         "force_evaluations_per_step": 1 if num.integrator == "pec" else 2,
+        "simulated_s": simulated, "wall_s_per_simulated_s": wall / simulated,
+        "viscous_solver": st.visc.stats(),
     }
+    if "segment_seconds" in spec:
+        out["projected_segment_wall_s"] = spec["segment_seconds"] * wall / simulated
+        out["segment_seconds"] = spec["segment_seconds"]
+    return out
 
 
-def _film_stepper(viscosity: str) -> Stepper:
+def _film_stepper(viscosity: str, backend: str = "cpu") -> Stepper:
     f = _FILM
     dp = f["depth"] / f["nz"]
     num = Numerics(dp=dp, c0=f["c0"], slope_deg=f["slope_deg"], viscosity=viscosity)
@@ -104,7 +135,7 @@ def _film_stepper(viscosity: str) -> Stepper:
     pa.u[fl] = exact.capped_film_profile(np.clip(pa.z[fl], 0.0, f["depth"]), f["depth"],
                                          f["slope_deg"], carbopol.tau_y, carbopol.k,
                                          carbopol.n, f["mu_reg"], carbopol.rho0)
-    return Stepper(pa, phases, num, scene.domain)
+    return make_stepper(backend, pa, phases, num, scene.domain)
 
 
 def _run_timed(st: Stepper, t_end: float) -> float:
@@ -122,19 +153,20 @@ def _surface_speed(st: Stepper) -> float:
     return float(st.pa.u[fl][top].mean())
 
 
-def bench_film(seconds: float = 1.0, explicit_window: float = 0.01) -> dict:
+def bench_film(seconds: float = 1.0, explicit_window: float = 0.01,
+               backend: str = "cpu") -> dict:
     """Implicit against explicit viscosity on the ``film-cap`` scene (module docstring)."""
     f = _FILM
     ref = exact.capped_film_surface_speed(f["depth"], f["slope_deg"], 58.0, 35.0, 0.33,
                                           f["mu_reg"], 1000.0)
     # warm the kernels (compile excluded from the timings)
     for v in ("explicit", "implicit"):
-        w = _film_stepper(v)
+        w = _film_stepper(v, backend)
         for _ in range(3):
             w.advance()
-    ex = _film_stepper("explicit")
+    ex = _film_stepper("explicit", backend)
     wall_ex = _run_timed(ex, explicit_window)
-    im = _film_stepper("implicit")
+    im = _film_stepper("implicit", backend)
     wall_window = _run_timed(im, explicit_window)
     fl = ex.pa.by_pid("kind") == KIND_FLUID
     du = float(np.abs(im.pa.by_pid("u") - ex.pa.by_pid("u"))[fl].max())
@@ -144,7 +176,8 @@ def bench_film(seconds: float = 1.0, explicit_window: float = 0.01) -> dict:
     per_s_ex = wall_ex / explicit_window
     per_s_im = wall_im / (explicit_window + seconds)
     return {
-        "code": "sph", "scene": "film-cap", "particles": im.pa.n,
+        "code": "sph", "scene": "film-cap", "backend": im.backend, "device": im.device,
+        "particles": im.pa.n,
         "threads": numba.get_num_threads(), "mu_reg": f["mu_reg"],
         "explicit": {"simulated_s": explicit_window, "steps": ex.steps, "wall_s": wall_ex,
                      "dt_s": explicit_window / ex.steps, "wall_s_per_simulated_s": per_s_ex},
@@ -163,11 +196,12 @@ def bench_film(seconds: float = 1.0, explicit_window: float = 0.01) -> dict:
 
 
 def run_bench(scenes=None, steps: int = 200, as_json: bool = False,
-              film_seconds: float = 1.0, explicit_window: float = 0.01) -> list[dict]:
+              film_seconds: float = 1.0, explicit_window: float = 0.01,
+              backend: str = "cpu", warmup: int = 20) -> list[dict]:
     results = []
-    for name in scenes or (*SCENES, *FILM_SCENES):
+    for name in scenes or (*DEFAULT_SCENES, *FILM_SCENES):
         if name in FILM_SCENES:
-            r = bench_film(film_seconds, explicit_window)
+            r = bench_film(film_seconds, explicit_window, backend)
             results.append(r)
             if as_json:
                 print(json.dumps(r), flush=True)
@@ -185,17 +219,23 @@ def run_bench(scenes=None, steps: int = 200, as_json: bool = False,
                   f"{i['simulated_s']:g} s {r['implicit_surface_speed_rel_error']:+.2%} "
                   f"from exact", flush=True)
             continue
-        r = bench_scene(name, steps=steps)
+        r = bench_scene(name, steps=steps, warmup=warmup, backend=backend)
         results.append(r)
         if as_json:
             print(json.dumps(r), flush=True)
         else:
             f = r["time_fraction"]
-            print(f"{name:>15}: {r['particles']} particles, {r['steps']} steps, "
+            print(f"{name:>15} [{r['backend']}: {r['device']}]: {r['particles']} "
+                  f"particles, {r['steps']} steps, "
                   f"{r['wall_s']:.2f} s, {r['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s, "
                   f"{r['mean_neighbours']:.1f} neighbours, {r['threads']} threads, "
                   f"{r['bytes_per_particle']:.0f} B/particle | neighbours {f['neighbours']:.0%}, "
                   f"pairs {f['pairs']:.0%}, integration {f['integration']:.0%}, "
                   f"viscous solve {f['viscous solve']:.0%}, "
-                  f"other {f['other']:.0%}", flush=True)
+                  f"other {f['other']:.0%} | {r['wall_s_per_simulated_s']:.4g} wall s "
+                  f"per simulated s", flush=True)
+            if "projected_segment_wall_s" in r:
+                print(f"{'':>15}  projected wall time of a {r['segment_seconds']:g} s "
+                      f"segment: {r['projected_segment_wall_s'] / 3600:.2f} h "
+                      f"({r['simulated_s']:.3g} s simulated in the stretch)", flush=True)
     return results

@@ -18,12 +18,13 @@ def _cmd_run(args) -> int:
     except ConfigError as exc:
         print(f"sph run: {exc}", file=sys.stderr)
         return EXIT_BAD_CONFIG
+    from .cuda import BackendUnavailable
     from .restart import RestartError
     from .simulation import ResumeError, run_simulation
     try:
         rec = run_simulation(cfg, args.output, progress=args.progress, resume=args.resume,
                              threads=args.threads, restart_from=args.restart_from)
-    except (ResumeError, RestartError) as exc:
+    except (ResumeError, RestartError, BackendUnavailable) as exc:
         print(f"sph run: {exc}", file=sys.stderr)
         return EXIT_BAD_CONFIG
     if rec["status"] != "completed":
@@ -38,18 +39,24 @@ def _cmd_run(args) -> int:
 def _cmd_bench(args) -> int:
     import numba
 
-    from .bench import FILM_SCENES, SCENES, run_bench
+    from .bench import DEFAULT_SCENES, FILM_SCENES, SCENES, run_bench
     if args.threads:
         numba.set_num_threads(args.threads)
     known = [*SCENES, *FILM_SCENES]
-    scenes = args.scene or known
+    scenes = args.scene or [*DEFAULT_SCENES, *FILM_SCENES]
     for s in scenes:
         if s not in known:
             print(f"sph bench: unknown scene {s!r}; allowed: {', '.join(known)}",
                   file=sys.stderr)
             return EXIT_BAD_CONFIG
-    run_bench(scenes, steps=args.steps, as_json=args.json,
-              film_seconds=args.film_seconds, explicit_window=args.explicit_window)
+    from .cuda import BackendUnavailable
+    try:
+        run_bench(scenes, steps=args.steps, as_json=args.json,
+                  film_seconds=args.film_seconds, explicit_window=args.explicit_window,
+                  backend=args.backend, warmup=args.warmup)
+    except BackendUnavailable as exc:
+        print(f"sph bench: {exc}", file=sys.stderr)
+        return EXIT_BAD_CONFIG
     return 0
 
 
@@ -97,6 +104,11 @@ def _cmd_info(args) -> int:
     info = {"sph": code_version(), "numba": numba.__version__, "numpy": numpy.__version__,
             "python": sys.version.split()[0], "threads": numba.get_num_threads(),
             "NUMBA_NUM_THREADS": numba.config.NUMBA_NUM_THREADS}
+    from .cuda import BackendUnavailable, device_name
+    try:
+        info["cuda"] = device_name()
+    except BackendUnavailable as exc:
+        info["cuda"] = f"unavailable: {exc}"
     print(json.dumps(info, indent=2))
     return 0
 
@@ -126,12 +138,19 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("bench", help="time the stepping loop on fixed scenes",
                        description="Time the stepping loop (compile excluded) on fixed "
                        "scenes: two 25 k-particle dam breaks, and the HB film at the "
-                       "study's cap with explicit against implicit viscosity; see "
+                       "study's cap with explicit against implicit viscosity (the "
+                       "default list); paper-downstream (250 k particles, the paper "
+                       "preset's downstream segment: a GPU job) on request; see "
                        "`sph.bench`.")
     b.add_argument("--json", action="store_true", help="one JSON line per scene")
     b.add_argument("--scene", action="append", help="scene to run (repeatable; default all)")
     b.add_argument("--steps", type=int, default=200, help="timed steps per scene")
+    b.add_argument("--warmup", type=int, default=20,
+                   help="untimed steps before the timed ones (compilation; default 20)")
     b.add_argument("--threads", type=int, default=None, help="numba threads (default: all)")
+    b.add_argument("--backend", choices=["cpu", "cuda"], default="cpu",
+                   help="cpu (numba threads) or cuda (an NVIDIA GPU, numba-cuda); "
+                   "default cpu")
     b.add_argument("--film-seconds", type=float, default=1.0,
                    help="film-cap: simulated seconds for the implicit run (default 1)")
     b.add_argument("--explicit-window", type=float, default=0.01,

@@ -410,6 +410,15 @@ class Stepper:
                                f"at (x, z) = ({pa.x[k]:.4g}, {pa.z[k]:.4g}) m")
 
     # -- reporting --------------------------------------------------------------
+    backend = "cpu"
+    device = "cpu"
+
+    def front(self, phase: int = 0) -> float:
+        """x of the frontmost live fluid particle of ``phase`` (science.md's front)."""
+        pa = self.pa
+        m = (pa.kind == KIND_FLUID) & (pa.phase == phase)
+        return float(pa.x[m].max()) if m.any() else -math.inf
+
     @property
     def n_fluid(self) -> int:
         return int(np.count_nonzero(self.pa.kind == KIND_FLUID))

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import json
 import logging
-import math
 import sys
 import time
 from pathlib import Path
@@ -21,6 +20,7 @@ from pathlib import Path
 import numba
 from tqdm import tqdm
 
+from .backend import make_stepper
 from .config import Run
 from .integrate import Stepper, Unstable
 from .io import FrameWriter, code_version, read_state, write_json, write_state
@@ -84,12 +84,6 @@ def _read_checkpoint(path: Path, config: dict):
     return pa, t0, steps0, frames, attrs
 
 
-def _front(pa, phase: int = 0) -> float:
-    """x of the frontmost live fluid particle of ``phase`` (science.md's front)."""
-    m = (pa.kind == 0) & (pa.phase == phase)
-    return float(pa.x[m].max()) if m.any() else -math.inf
-
-
 def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
                    resume: bool = False, threads: int | None = None,
                    restart_from: str | Path | None = None) -> dict:
@@ -132,8 +126,8 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         pa, t0, steps0 = scene.particles, 0.0, 0
     outdir.mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
-    stepper = Stepper(pa, run.phases, run.numerics, scene.domain, t=t0, steps=steps0,
-                      restored=restored)
+    stepper = make_stepper(config.get("backend", "cpu"), pa, run.phases, run.numerics,
+                           scene.domain, t=t0, steps=steps0, restored=restored)
     compile_s = time.perf_counter() - wall0
     writer = FrameWriter(outdir / "frames.nc", stepper.pa, run.phases, config,
                          segment_start, resume_at=frames_done if frames_done else None)
@@ -141,6 +135,7 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         "status": "running", "code_version": code_version(), "config": config,
         "particles": int(stepper.pa.n), "fluid_particles": stepper.n_fluid,
         "threads": numba.get_num_threads(), "threading_layer": None,
+        "backend": stepper.backend, "device": stepper.device,
         "scene": scene.info, "segment_start": segment_start, **restart_info,
         # simulated time this attempt resumed from a checkpoint at (None: from the start);
         # wall_seconds and steps/s then count this attempt only
@@ -161,10 +156,10 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
             t_next = min(segment_start + (n_frame + 1) * dt_out, t_end)
             while stepper.t < t_next - 1e-12 * max(1.0, t_next):
                 stepper.advance(t_next)
-                if stop_x is not None and _front(stepper.pa) >= stop_x:
+                if stop_x is not None and stepper.front() >= stop_x:
                     event = {"event": f"surge front reached x = {stop_x} m",
                              "event_time": float(stepper.t),
-                             "front_x": _front(stepper.pa)}
+                             "front_x": stepper.front()}
                     log.info("%s at t = %.6g s", event["event"], stepper.t)
                     break
             n_frame += 1

@@ -11,6 +11,10 @@ properties:
   name:
     type: string
     description: free label of the run, copied into the outputs
+  backend:
+    enum: [cpu, cuda]
+    default: cpu
+    description: "where the step runs. cpu: numba on the CPU cores; cuda: an NVIDIA GPU (numba-cuda, pip install 'sph-entrainment[gpu]'; the same kernels compiled for the device, results equal to the cpu backend's at round-off; the run fails at start with the reason when numba-cuda or a GPU is missing)"
   preset:
     type: string
     description: "a YAML file of run-file keys (path relative to the run file, e.g. ../presets/coarse.yaml) that this file is merged over; its values are in the resolved file"
