@@ -92,7 +92,30 @@ def compare(name):
     a, b = arrays["cpu"], arrays["cuda"]
     out["max_abs_diff"] = {k: float(np.abs(a[k] - b[k]).max()) for k in a}
     out["max_abs"] = {k: float(np.abs(a[k]).max()) for k in a}
+    out["scale"] = scales(a, run)
     return out
+
+
+def scales(a, run):
+    """The size of one term of the sums that make each array (what round-off is
+    relative to; an array's own maximum is not, where its terms cancel: the density
+    rate of a nearly incompressible flow, the stresses of a plug)."""
+    num, ph = run.numerics, run.phases
+    big = lambda *names: max(float(np.abs(a[k]).max()) for k in names)  # noqa: E731
+    length = big("x", "z")
+    speed = max(big("u", "w"), 1e-3)
+    gdot = speed / num.h
+    accel = max(big("ax", "az"), float(np.hypot(*num.gravity)))
+    stress = float(ph.mu_reg.max()) * gdot
+    rho = big("rho")
+    cls = {"x": length, "z": length, "x0": length, "z0": length, "wnx": 1.0, "wnz": 1.0,
+           "wd": num.dp, "u": speed, "w": speed, "u0": speed, "w0": speed,
+           "rho": rho, "rho_n": rho, "mass": big("mass"),
+           "p": num.c0 ** 2 * rho / num.gamma + big("p"),     # B: p = B (x^7 - 1)
+           "drho": rho * gdot, "ax": accel, "az": accel, "avx": accel, "avz": accel,
+           "txx": stress, "txz": stress, "tzz": stress, "gdot": gdot,
+           "mu": float(ph.mu_reg.max()), "kind": 1.0, "phase": 1.0, "pid": 1.0}
+    return {k: cls[k] for k in a}
 
 
 def run_file(outdir):

@@ -16,13 +16,16 @@
 Tolerance: both backends do the same float64 operations in the same order per row on
 the same sorted slots; they differ only by the CPU's fastmath contractions (fused
 multiply-adds, reciprocals) against the simulator's plain IEEE arithmetic and by the
-summation order of the reductions (blocks against a tree), each a relative 1e-16 per
-operation. Over a few steps those differences pass through the pressure (stiffness
-B = c0^2 rho0 / 7, so a density difference of 1e-16 rho0 reads as 6e-12 Pa) and through
-the viscous solve (conditioned by the 1e4 spread of viscosity); the measured largest
-difference is 7e-15 of each array's scale after two steps. We allow 1e-11 of the scale,
-1000 times the measurement and far below any physical difference (a one-step change of
-the state is 1e-4 of its scale).
+summation order of the reductions (blocks against a tree), each a relative 1e-16 of the
+terms summed. So each array is compared against the size of one of its terms (`scale`
+in `tests/_cuda_sim.py`: the domain length for positions, the largest speed for
+velocities, rho |u|/h for the density rate, mu_reg |u|/h for stresses, ...), not its own
+maximum, which cancellation makes arbitrarily small (the density rate of a nearly
+incompressible flow). Over a few steps the differences pass through the pressure (its
+stiffness B = c0^2 rho0/7 is the pressure's scale) and the viscous solve (a 1e4 spread
+of viscosity); measured (simulator, this machine): at most 1.2e-15 of the scale on the
+default case, 4.5e-15 on the slow ones. We allow 1e-11: over 2000 times that, and far
+below any physical difference (one step changes the state by about 1e-4 of its scale).
 """
 import json
 import os
@@ -66,7 +69,7 @@ def _check_agreement(res):
                 "n_out", "front"):
         assert cpu[key] == gpu[key], key
     for name, diff in res["max_abs_diff"].items():
-        assert diff <= RTOL * res["max_abs"][name], (name, diff, res["max_abs"][name])
+        assert diff <= RTOL * res["scale"][name], (name, diff, res["scale"][name])
 
 
 @pytest.fixture(scope="module")

@@ -175,3 +175,38 @@ def test_report_builds(smoke):
     for item in ("rheology.png", "snapshots_phase.png", "animation_control.gif",
                  "skipped.html", "run_table.html"):
         assert item in html, item
+
+
+def test_backend_reaches_every_simulation_rule(tmp_path):
+    """``--config backend=cuda``: one GPU per simulation job (dry run), and the run files
+    carry ``backend: cuda``; here (no GPU) the dam break then stops at once with the
+    reason, and its run file is kept (``--keep-incomplete``) to be read. The default
+    (cpu) requests no GPU and leaves the run files as they were."""
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={**SMOKE})
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert "gpu=1" not in r.stdout and "gpu=0" in r.stdout
+    r = snakemake(tmp_path, "-n", "--cores", "2", "sensitivity",
+                  extra_config={**SMOKE, "backend": "cuda"})
+    assert r.returncode == 0, r.stderr + r.stdout
+    blocks = r.stdout.split("\nrule ")[1:]
+    sims = [b for b in blocks if b.split(":")[0] in ("dambreak", "downstream",
+                                                      "sensitivity_run")]
+    assert sims and all("gpu=1" in b for b in sims)
+    assert all("gpu=1" not in b for b in blocks if b not in sims)
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={**SMOKE, "backend": "cuda"})
+    assert {"dambreak", "downstream"} <= set(jobs(r.stdout))
+    assert all("gpu=1" in b for b in r.stdout.split("\nrule ")[1:]
+               if b.split(":")[0] in ("dambreak", "downstream"))
+    from sph.cuda import BackendUnavailable, require
+    try:
+        require()
+        pytest.skip("a CUDA GPU is available here: the dam break would run")
+    except BackendUnavailable:
+        pass
+    r = snakemake(tmp_path, "--cores", "1", "--keep-incomplete", "--until", "dambreak",
+                  extra_config={**SMOKE, "backend": "cuda"})
+    assert r.returncode != 0
+    (runfile,) = (tmp_path / "results" / "smoke").glob("dambreak-*/run.yaml")
+    assert yaml.safe_load(runfile.read_text())["backend"] == "cuda"
+    log = (tmp_path / "results" / "logs" / "smoke" / "dambreak.log").read_text()
+    assert "backend 'cuda'" in r.stderr + log

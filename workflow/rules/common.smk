@@ -51,8 +51,21 @@ wildcard_constraints:
     res=r"[a-z]+",
 
 
+def backend_key():
+    """``{"backend": "cuda"}`` for the GPU backend; nothing for the default cpu, so that
+    cpu run files (and the dam break's hash) are those of before the key existed."""
+    return {"backend": config["backend"]} if config.get("backend", "cpu") != "cpu" else {}
+
+
+def gpus(wildcards=None):
+    """GPUs a simulation job needs: 1 with ``backend: cuda`` (the SLURM profile turns
+    the resource ``gpu`` into ``--gpus``), else 0."""
+    return 1 if config.get("backend", "cpu") == "cuda" else 0
+
+
 def _base_run(name, bed_depth, phases, time):
     return {
+        **backend_key(),
         "name": name,
         "scene": {"type": "flume", **config.get("flume", {}), "bed_depth": bed_depth},
         "phases": phases,

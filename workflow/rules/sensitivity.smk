@@ -33,6 +33,7 @@ def sensitivity_run(wildcards):
                density_diffusion=float(row["density_diffusion"]))
     num["shifting"] = {**num.get("shifting", {}), "enabled": str(row["shifting"]) == "on"}
     run["phases"][0]["mu_reg"] = float(row["mu_reg"])
+    run.update(backend_key())
     return run
 
 
@@ -51,6 +52,7 @@ rule sensitivity_run:
     threads: 1
     resources:
         runtime=120,
+        gpu=gpus,
     log:
         "results/logs/sensitivity/{srun}.log",
     script:

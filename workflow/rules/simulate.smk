@@ -14,6 +14,7 @@ rule dambreak:
     threads: 2
     resources:
         runtime=60,
+        gpu=gpus,
     log:
         f"results/logs/{RES}/dambreak.log",
     script:
@@ -33,6 +34,7 @@ rule downstream:
     threads: DOWNSTREAM_THREADS
     resources:
         runtime=240,
+        gpu=gpus,
     log:
         "results/logs/{res}/{run_id}.log",
     script:

@@ -38,6 +38,15 @@ show-failed-logs: true
 # are these times x 3 (slower cores, busy nodes), per preset, times the attempt:
 # runtime must be scaled by preset. Memory: a smoke simulation process stayed at about
 # 0.2 GB resident (ps; not measured at the larger presets); mem_mb leaves room.
+# GPUs (backend cuda, README "GPU backend"): with --config backend=cuda the simulation
+# rules (dambreak, downstream, sensitivity_run) declare the resource gpu=1 themselves
+# (workflow/rules/common.smk, gpus()), which the plugin submits as sbatch --gpus=1; with
+# the default backend (cpu) they declare gpu=0 and request none. Per site, e.g.:
+#   --set-resources downstream:slurm_partition=gpu dambreak:slurm_partition=gpu
+#   --set-resources downstream:gpu_model=a100          # sbatch --gpus=a100:1
+#   --set-resources downstream:gpu=0 downstream:gres=gpu:1   # --gres instead of --gpus
+#     (the plugin refuses gpu and gres together)
+# A GPU job needs few CPU cores (the host only orchestrates): cpus_per_task 2 is enough.
 default-resources:
   # diagnostics, campaign, run_table, the figure_* rules, figures_skipped: 1-5 s each at
   # smoke (measured); they read frames.nc, which grows with the preset
@@ -61,6 +70,7 @@ set-resources:
   downstream:
     cpus_per_task: 2
     mem_mb: 4000
+    # slurm_partition: "gpu"         # the site's GPU partition, for backend=cuda
     # smoke: 10 min; coarse: 45 (measured 15); medium: 360 (8 x); paper: 2880 (2 days,
     # a common partition limit; a run that needs longer goes on from its checkpoint on
     # each retry)
