@@ -107,6 +107,14 @@ def guard_vals(n, kind, x, z, u, w, rho, wall_s, rho_min, rho_max, wall_lim,
         vals[1, i] = gone
 
 @cuda.jit
+def width_vals(n, nn, vals):
+    """Neighbour counts, to find the widest row."""
+    i = cuda.grid(1)
+    if i < vals.shape[1]:
+        vals[0, i] = nn[i] if i < n else 0.0
+
+
+@cuda.jit
 def front_vals(n, kind, phase, x, ph, vals):
     i = cuda.grid(1)
     if i < vals.shape[1]:

@@ -113,11 +113,12 @@ def bench_scene(name: str, steps: int = 200, warmup: int = 20,
         "threads": numba.get_num_threads(), "time_fraction": split,
         "bytes_per_particle": mem / n, "neighbour_builds": st.nl.builds,
         "force_evaluations_per_step": 1 if num.integrator == "pec" else 2,
-        "simulated_s": simulated, "wall_s_per_simulated_s": wall / simulated,
+        "simulated_s": simulated,
+        "wall_s_per_simulated_s": wall / simulated if simulated > 0 else math.inf,
         "viscous_solver": st.visc.stats(),
     }
     if "segment_seconds" in spec:
-        out["projected_segment_wall_s"] = spec["segment_seconds"] * wall / simulated
+        out["projected_segment_wall_s"] = spec["segment_seconds"] * out["wall_s_per_simulated_s"]
         out["segment_seconds"] = spec["segment_seconds"]
     return out
 

@@ -100,6 +100,10 @@ def require():
     except Exception as exc:          # a broken driver or toolkit install
         raise BackendUnavailable(f"backend 'cuda': CUDA is not usable here ({exc}); "
                                  "use backend: cpu") from None
+    if ok and not simulated():
+        from numba import config
+        # small launches (scans, the last reduction levels) are meant to be small
+        config.CUDA_LOW_OCCUPANCY_WARNINGS = 0
     if not ok:
         raise BackendUnavailable(
             "backend 'cuda': no CUDA GPU found (numba.cuda.is_available() is False: no "
@@ -335,7 +339,8 @@ class DeviceNeighbourList:
                            self.cell_start, g.ncx, g.ncz, g.periodic, g.lx, self.radius,
                            self.nbr, self.nn)
             nact = int(self.cell_start[g.ncells:g.ncells + 1].copy_to_host()[0])
-            need = int(self.nn.copy_to_host().max()) if n else 0
+            k.width_vals[_blocks(n), TPB](n, self.nn, self.st.vals)
+            need = int(self.st.reduce(1, (1,))[0]) if n else 0
             if need <= self.nbr.shape[1]:
                 break
             self.nbr = cuda.to_device(np.zeros((n, int(need * 1.25) + 4), dtype=np.int32))

@@ -118,6 +118,40 @@ def scales(a, run):
     return {k: cls[k] for k in a}
 
 
+def resume_and_guard():
+    """A stepper restored from another's state (a checkpoint's: slots in list order) goes
+    on bitwise as the original; a density out of range trips the CPU guard's message."""
+    from sph.integrate import Unstable
+    from sph.particles import WORK_FLOAT, Particles
+    cfg, _ = CASES["flume"]
+    c = validate(dict(cfg, backend="cuda"))
+    run = Run.from_config(c)
+    sc = build_scene(c["scene"], run.phases, run.numerics)
+    st = make_stepper("cuda", sc.particles, run.phases, run.numerics, sc.domain)
+    st.advance()
+    saved = Particles(st.pa.n)
+    for k in PERSISTENT_FLOAT + PERSISTENT_INT + WORK_FLOAT:
+        getattr(saved, k)[:] = getattr(st.pa, k)
+    again = make_stepper("cuda", saved, run.phases, run.numerics, sc.domain, t=st.t,
+                         steps=st.steps, restored=True)
+    st.advance()
+    again.advance()
+    out = {"bitwise": all(np.array_equal(st.pa.by_pid(k), again.pa.by_pid(k))
+                          for k in PERSISTENT_FLOAT)}
+    rho = st.d.rho.copy_to_host()
+    i = int(np.flatnonzero(st.pa.kind == 0)[0])
+    rho[i] = 4000.0
+    st.d.rho.copy_to_device(rho)
+    st._version += 1
+    try:
+        st.check_guards(st.last_dt)
+        out["guard"] = None
+    except Unstable as e:
+        out["guard"] = {"guard": e.guard, "particle": e.particle,
+                        "expected_particle": int(st.pa.pid[i]), "message": str(e)}
+    return out
+
+
 def run_file(outdir):
     """`run_simulation` on the cuda backend: three frames of a few steps each."""
     from sph.simulation import run_simulation
@@ -138,6 +172,8 @@ def main(argv):
         if name == "run":
             with tempfile.TemporaryDirectory() as d:
                 result["run"] = run_file(d)
+        elif name == "resume-guard":
+            result[name] = resume_and_guard()
         else:
             result[name] = compare(name)
     with open(path, "w") as f:

@@ -7,7 +7,8 @@
   round-off in float64, with the same step counts, time-step limits, list rebuilds and
   conjugate-gradient iterations; `run_simulation` on it records what the cpu backend
   records. Other cases (explicit stress operator, inviscid PEC with artificial
-  viscosity, a periodic channel with a moving plate) are marked slow.
+  viscosity, a periodic channel with a moving plate; a resumed stepper, a tripped
+  guard) are marked slow.
 * Where the CUDA toolkit's compiler libraries are installed (not in CI), every kernel is
   compiled to PTX for a real GPU (sm_80) with the argument types the simulator run used,
   which the simulator (plain Python) does not check.
@@ -102,9 +103,15 @@ def test_run_json_records_the_same_on_cuda(simulated):
 @needs_numba_cuda
 def test_simulated_kernels_agree_other_options(tmp_path):
     cases = ("flume-explicit-stress", "flume-pec-inviscid", "channel")
-    res, _ = _simulate(tmp_path, *cases)
+    res, _ = _simulate(tmp_path, *cases, "resume-guard")
     for c in cases:
         _check_agreement(res[c])
+    # a resumed run (the checkpoint's list restored on the host, then uploaded) goes on
+    # bitwise; a tripped guard is reported by the CPU code with the particle
+    rg = res["resume-guard"]
+    assert rg["bitwise"]
+    assert rg["guard"]["guard"] == "density out of range"
+    assert rg["guard"]["particle"] == rg["guard"]["expected_particle"]
 
 
 _PTX = """
@@ -182,6 +189,8 @@ def test_cuda_without_gpu_fails_clearly(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "backend 'cuda'" in err
     assert ("no CUDA GPU found" in err) or ("needs numba-cuda" in err)
+    assert main(["bench", "--backend", "cuda", "--scene", "film-cap"]) == 2
+    assert "backend 'cuda'" in capsys.readouterr().err
     f.write_text(yaml.safe_dump(tiny(t_end=0.001, output_interval=0.001)))
     assert main(["run", str(f), "-o", str(tmp_path / "cpu")]) == 0
     rec = json.loads((tmp_path / "cpu" / "run.json").read_text())
