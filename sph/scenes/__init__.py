@@ -15,6 +15,9 @@ __all__ = ["Scene", "BUILDERS", "build_scene"]
 
 def build_scene(params: dict, phases, numerics) -> Scene:
     """Build the scene described by ``params`` (its ``type`` picks the builder)."""
+    if not numerics.c0 > 0.0:
+        raise ValueError("numerics.c0 is not resolved (c0: auto): resolve it from the scene "
+                         "first with sph.soundspeed.resolve")
     kind = params["type"]
     try:
         builder = BUILDERS[kind]

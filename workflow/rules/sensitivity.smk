@@ -45,6 +45,7 @@ def _row_run(base, row, name):
                density_diffusion=float(row["density_diffusion"]))
     num["shifting"] = {**num.get("shifting", {}), "enabled": str(row["shifting"]) == "on"}
     run["phases"][0]["mu_reg"] = float(row["mu_reg"])
+    run.update(backend_key())
     return run
 
 
@@ -77,6 +78,7 @@ rule sensitivity_run:
     threads: 1
     resources:
         runtime=120,
+        gpu=gpus,
     log:
         "results/logs/sensitivity/{srun}.log",
     script:
