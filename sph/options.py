@@ -28,7 +28,7 @@ class Numerics:
     c0: float
     h_over_dp: float = 1.3
     mach_max: float = 0.1               # c0: auto (sph.soundspeed)
-    density_variation_max: float = 0.03
+    density_variation_max: float = 0.005
     expected_velocity: float | None = None
     gamma: float = 7.0
     cfl: float = 0.2

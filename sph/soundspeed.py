@@ -7,7 +7,8 @@ proportional to ``c0``. With ``c0: auto`` the solver takes the smallest value th
 * the Mach number ``U / c0`` at most ``numerics.mach_max`` (default 0.1; the dynamic
   density variation is then about ``Ma^2 = 1 %``), and
 * the hydrostatic density variation ``p / (rho0 c0^2)`` at most
-  ``numerics.density_variation_max`` (default 0.03),
+  ``numerics.density_variation_max`` (default 0.005: the study allowed 3 %, which on our
+  slow downstream segments and on the exact film cost accuracy; README),
 
 ``c0 = max(U / mach_max, sqrt(p_max / (rho0 density_variation_max)))``, for the scene's
 *expected* velocity ``U`` and largest pressure ``p_max``:

@@ -79,7 +79,8 @@ def test_auto_runs_bitwise_as_the_same_c0_given_by_hand(tmp_path):
         assert ds.getncattr("c0") == rec["sound_speed"]["c0"]
     assert rec2["sound_speed"]["rule"].startswith("fixed")
     s = rec["sound_speed"]
-    assert 0.0 < s["measured_peak_mach"] <= 0.1 and s["measured_peak_density_variation"] < 0.03
+    assert 0.0 < s["measured_peak_mach"] <= 0.1
+    assert s["measured_peak_density_variation"] < 0.005 + 1e-3
     assert "warning" not in s
 
 
@@ -142,19 +143,20 @@ def test_channel_needs_an_expected_velocity_and_override_wins():
     run, choice = _resolve(validate(cfg))
     assert choice["velocity_rule"] == "numerics.expected_velocity"
     assert run.numerics.c0 == pytest.approx(max(0.5, math.sqrt(choice["expected_pressure"]
-                                                               / (1000.0 * 0.03))))
+                                                               / (1000.0 * 0.005))))
     with pytest.raises(ConfigError, match="numerics.c0"):
         validate({**base, "numerics": {"dp": 0.001, "c0": "fast"}})
 
 
 def test_an_underestimate_is_reported(tmp_path):
-    # a dam break told to expect 1 mm/s: c0 comes from the depth alone and the
-    # collapsing column's Mach number exceeds 0.1 within 0.05 s
+    # a dam break told to expect 1 mm/s (and 3 % density): c0 comes from the depth alone
+    # and the collapsing column's Mach number exceeds 0.1 within 0.05 s
     cfg = {"scene": {"type": "dambreak", "column_width": 0.1, "column_height": 0.2,
                      "tank_length": 0.4, "tank_height": 0.3},
            "phases": [{"name": "water", "tau_y": 0.0, "k": 1e-3, "n": 1.0, "mu_reg": 1e-3}],
            "gravity": {"g": 9.81, "slope_deg": 0.0},
            "numerics": {"dp": 0.01, "c0": "auto", "expected_velocity": 0.001,
+                        "density_variation_max": 0.03,
                         "viscosity": "none", "artificial_viscosity": 0.1},
            "time": {"t_end": 0.1, "output_interval": 0.02}}
     rec = run_simulation(validate(cfg), tmp_path, progress="none")

@@ -60,7 +60,7 @@ properties:
           - {type: number, exclusiveMinimum: 0}
           - {const: auto}
       mach_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "c0: auto keeps the expected velocity at most this fraction of c0"}
-      density_variation_max: {type: number, exclusiveMinimum: 0, maximum: 0.2, default: 0.03, description: "c0: auto keeps the hydrostatic density variation p/(rho0 c0^2) at most this"}
+      density_variation_max: {type: number, exclusiveMinimum: 0, maximum: 0.2, default: 0.005, description: "c0: auto keeps the hydrostatic density variation p/(rho0 c0^2) at most this. 0.005, not the study's 3 %: on the coarse control segment 3 % (c0 3.8 m/s) gave a 19 % slower surge body than c0 = 20 m/s, 1 % 7.6 %, 0.5 % 4.2 %; on the exact film 3 % doubled the error (README 'Sensitivity campaign')"}
       expected_velocity: {type: number, minimum: 0, description: "c0: auto: the flow's expected peak speed [m s-1] (default: the scene's estimate, sph/soundspeed.py)"}
       h_over_dp: {type: number, minimum: 1.0, maximum: 4.0, default: 1.3, description: "smoothing length over spacing (support 2h)"}
       gamma: {type: number, exclusiveMinimum: 1, default: 7.0, description: "Tait exponent"}
