@@ -8,7 +8,7 @@
 # or '.[gpu-cu12]', or an image that has them), numpy, scipy, tqdm. It does not install
 # the package: it runs the checkout with PYTHONPATH, so netCDF4, jsonschema, snakemake are
 # not needed. Steps (each under its own time limit, so a slow one cannot eat the rest):
-#   1. versions, the GPU, `sph info`;
+#   1. versions, the GPU as numba-cuda sees it;
 #   2. agreement on the GPU itself: 40 steps of a small flume (two phases, implicit
 #      viscosity, consistent shifting) and of an inviscid PEC dam break on both backends,
 #      the largest difference of every array over its term scale (the simulator test's
@@ -30,7 +30,9 @@ step() { echo "== $1 ($(($(date +%s) - t0)) s)"; }
 step "versions"
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv 2>&1 | head -3
 python3 -c "import numba, numba_cuda, numpy; print('numba', numba.__version__, 'numba-cuda', numba_cuda.__version__, 'numpy', numpy.__version__)"
-timeout 120 python3 -m sph info | tee "$OUT/info.json"
+# (not `sph info`: it imports netCDF4, which the bench does not need)
+timeout 120 python3 -c "from sph.cuda import device_name; print('cuda device:', device_name())" \
+    2>&1 | tee "$OUT/info.txt"
 
 step "agreement cpu / cuda on the GPU"
 timeout 240 python3 - <<'EOF' 2>&1 | tee "$OUT/agreement.txt"
