@@ -7,7 +7,8 @@
 # Needs python3 with numba, numba-cuda and the CUDA libraries (pip install -e '.[gpu-cu13]'
 # or '.[gpu-cu12]', or an image that has them), numpy, scipy, tqdm. It does not install
 # the package: it runs the checkout with PYTHONPATH, so netCDF4, jsonschema, snakemake are
-# not needed. Steps (each under its own time limit, so a slow one cannot eat the rest):
+# not needed. Steps (each under its own time limit, so a slow one cannot eat the rest;
+# the limits add up to 590 s):
 #   1. versions, the GPU as numba-cuda sees it;
 #   2. agreement on the GPU itself: 40 steps of a small flume (two phases, implicit
 #      viscosity, consistent shifting) and of an inviscid PEC dam break on both backends,
@@ -31,11 +32,11 @@ step "versions"
 nvidia-smi --query-gpu=name,driver_version,memory.total --format=csv 2>&1 | head -3
 python3 -c "import numba, numba_cuda, numpy; print('numba', numba.__version__, 'numba-cuda', numba_cuda.__version__, 'numpy', numpy.__version__)"
 # (not `sph info`: it imports netCDF4, which the bench does not need)
-timeout 120 python3 -c "from sph.cuda import device_name; print('cuda device:', device_name())" \
+timeout 60 python3 -c "from sph.cuda import device_name; print('cuda device:', device_name())" \
     2>&1 | tee "$OUT/info.txt"
 
 step "agreement cpu / cuda on the GPU"
-timeout 240 python3 - <<'EOF' 2>&1 | tee "$OUT/agreement.txt"
+timeout 150 python3 - <<'EOF' 2>&1 | tee "$OUT/agreement.txt"
 import os
 import time
 import numpy as np
@@ -85,14 +86,14 @@ for name, (phases, num, geom) in cases.items():
 EOF
 
 step "bench cpu (all cores)"
-timeout 200 python3 -m sph bench --backend cpu --scene pysph-dambreak --scene hb-dambreak \
+timeout 90 python3 -m sph bench --backend cpu --scene pysph-dambreak --scene hb-dambreak \
     --steps 100 2>&1 | tee "$OUT/bench_cpu.txt"
 
 step "bench cuda: dam breaks and the paper downstream stretch (one process: one compile)"
-timeout 300 python3 -m sph bench --backend cuda --scene pysph-dambreak --scene hb-dambreak \
+timeout 200 python3 -m sph bench --backend cuda --scene pysph-dambreak --scene hb-dambreak \
     --scene paper-downstream --steps 100 --warmup 10 2>&1 | tee "$OUT/bench_cuda.txt"
 
 step "paper downstream on cpu (10 steps, for the ratio)"
-timeout 200 python3 -m sph bench --backend cpu --scene paper-downstream --steps 10 \
+timeout 90 python3 -m sph bench --backend cpu --scene paper-downstream --steps 10 \
     --warmup 2 2>&1 | tee "$OUT/bench_cpu_paper.txt"
 step "done"
