@@ -13,9 +13,10 @@
 #   2. agreement on the GPU itself: 40 steps of a small flume (two phases, implicit
 #      viscosity, consistent shifting) and of an inviscid PEC dam break on both backends,
 #      the largest difference of every array over its term scale (the simulator test's
-#      measure, tests/test_cuda.py; expect round-off, 1e-13 or below, growing with steps);
+#      measure, tests/test_cuda.py: at most 5e-15 after 2-3 steps under the simulator;
+#      on a GPU, over 40 steps, not measured yet: expect round-off, growing with steps);
 #   3. `sph bench` on the cpu backend (all cores) and on the cuda backend: the two 25 k
-#      particle dam breaks, 200 timed steps each (particle-steps/s, time split);
+#      particle dam breaks, 100 timed steps each (particle-steps/s, time split);
 #   4. `sph bench --scene paper-downstream` (250 k particles, the paper preset's downstream
 #      scene with a 12 mm bed) on cuda, 100 steps, and on cpu, 10 steps: particle-steps/s
 #      and the projected wall time of a full 10 s paper downstream segment.
