@@ -190,7 +190,8 @@ def test_backend_reaches_every_simulation_rule(tmp_path):
     assert r.returncode == 0, r.stderr + r.stdout
     blocks = r.stdout.split("\nrule ")[1:]
     sims = [b for b in blocks if b.split(":")[0] in ("dambreak", "downstream",
-                                                      "sensitivity_run")]
+                                                      "sensitivity_run",
+                                                      "sensitivity_film_run")]
     assert sims and all("gpu=1" in b for b in sims)
     assert all("gpu=1" not in b for b in blocks if b not in sims)
     r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={**SMOKE, "backend": "cuda"})

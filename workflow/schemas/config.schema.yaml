@@ -63,7 +63,7 @@ properties:
       checkpoint_interval: {type: number, exclusiveMinimum: 0, description: "wall seconds between checkpoints (default 600)"}
   output_interval: {type: number, exclusiveMinimum: 0, default: 0.05, description: "frame interval [s]"}
   sensitivity_film_plan: {type: string, description: "the sensitivity campaign's exact-solution group (TSV, same columns; default config/plans/sensitivity_film.tsv): the steady capped-HB film of config/sensitivity/film.yaml"}
-  backend: {enum: [cpu, cuda], default: cpu, description: "where every simulation rule (dambreak, downstream, sensitivity_run) steps: cpu (numba threads) or cuda (an NVIDIA GPU, pip install -e '.[gpu]'); cuda puts backend: cuda in the run files (a dam break of its own: its hash changes) and requests one GPU per simulation job (resource gpu, the SLURM profile's --gpus)"}
+  backend: {enum: [cpu, cuda], default: cpu, description: "where every simulation rule (dambreak, downstream, sensitivity_run, sensitivity_film_run) steps: cpu (numba threads) or cuda (an NVIDIA GPU, pip install -e '.[gpu]'); cuda puts backend: cuda in the run files (a dam break of its own: its hash changes) and requests one GPU per simulation job (resource gpu, the SLURM profile's --gpus)"}
   sensitivity_plan: {type: string, description: "the sensitivity campaign's plan (TSV; default config/plans/sensitivity.tsv, the full grid config/plans/sensitivity_full.tsv): run_id, c0, mu_reg, dp, h_over_dp, cfl, viscosity, shifting, density_diffusion"}
   sensitivity_base: {type: string, description: "the sensitivity campaign's scene, a run file (default config/sensitivity/base.yaml)"}
   analysis:
