@@ -269,24 +269,21 @@ def _flume(tmp_path, name, t_end, **row):
     return run_simulation(cfg, tmp_path / name, progress="none", threads=1)
 
 
-def test_c0_1_is_stopped_by_the_density_guard_and_c0_10_is_stable(tmp_path):
-    # failure mode: too small a speed of sound (Mach ~ 1 in the dam break). Measured
-    # 2026-12-13: c0 = 1 m/s tripped "density out of range" at 0.53 s at dp = 8 mm
-    # (0.1 s at dp = 4 mm); c0 = 10 m/s completes.
-    bad = _flume(tmp_path, "c1", 0.7, c0=1.0)
+# One known-unstable and one known-stable setting per guarded failure mode (measured
+# 2026-12-13 in the campaign's scene at dp = 8 mm):
+# * too small a speed of sound (Mach ~ 1 in the dam break): c0 = 1 m/s tripped "density
+#   out of range" at 0.53 s (0.1 s at dp = 4 mm); c0 = 10 m/s completes;
+# * a kernel too wide for the wall layers: h/dp = 2.8 (the study's) stopped with
+#   "particle through a wall" at 0.44 s (0.22 s at dp = 4 mm); h/dp = 1.3 completes.
+@pytest.mark.parametrize("key, unstable, stable, guard, t_end", [
+    ("c0", 1.0, 10.0, "density out of range", 0.7),
+    ("h_over_dp", 2.8, 1.3, "particle through a wall", 0.6),
+])
+def test_guarded_failure_mode_boundary(tmp_path, key, unstable, stable, guard, t_end):
+    bad = _flume(tmp_path, "bad", t_end, **{key: unstable})
     assert bad["status"] == "failed"
-    assert bad["failure"]["guard"] == "density out of range"
-    good = _flume(tmp_path, "c10", 0.7, c0=10.0)
-    assert good["status"] == "completed"
-
-def test_h_over_dp_2p8_goes_through_the_wall_and_1p3_is_stable(tmp_path):
-    # failure mode: a kernel too wide for the wall layers. Measured 2026-12-13 at dp = 8 mm:
-    # h/dp = 2.8 (the study's) stopped with "particle through a wall" at 0.44 s (0.22 s
-    # at dp = 4 mm); h/dp = 1.3 completes the 0.8 s.
-    bad = _flume(tmp_path, "h28", 0.6, h_over_dp=2.8)
-    assert bad["status"] == "failed"
-    assert bad["failure"]["guard"] == "particle through a wall"
-    good = _flume(tmp_path, "h13", 0.6, h_over_dp=1.3)
+    assert bad["failure"]["guard"] == guard
+    good = _flume(tmp_path, "good", t_end, **{key: stable})
     assert good["status"] == "completed"
 
 
