@@ -52,11 +52,10 @@ import numpy as np
 from numba.core.dispatcher import Dispatcher
 
 from . import equations, implicit, integrate, neighbours, particles
-from .integrate import DT_LIMITS, Stepper, Unstable
+from .integrate import Stepper, Unstable
 from .neighbours import Grid, NeighbourList
 from .particles import (
     KIND_OUT,
-    KIND_WALL,
     PERSISTENT_FLOAT,
     PERSISTENT_INT,
     WORK_FLOAT,
@@ -507,41 +506,13 @@ class CudaStepper(Stepper):
         self.cuda = require()
         self.device = device_name()
         self.k = kernels()
-        self.phases = phases
-        self.num = num
-        self.domain = domain
         visc = make_viscosity(num.viscosity, num.implicit_tolerance,
                               num.implicit_max_iterations, num.implicit_relative_tolerance)
         if isinstance(visc, ImplicitViscosity):
             visc = CudaImplicitViscosity(num.implicit_tolerance, num.implicit_max_iterations,
                                          num.implicit_relative_tolerance)
-        self.visc = visc
-        if num.viscous_operator not in ("hybrid", "stress"):
-            raise ValueError(f"unknown viscous operator {num.viscous_operator!r}")
-        self.morris = num.viscous_operator == "hybrid"
-        self.fluid_rows = self.visc.needs_gradient or num.shifting.enabled
-        self.bn_lo, self.bn_hi = (0.97, 1.03) if num.lattice_normalisation else (1.0, 1.0)
-        pa.binv[:] = 1.0
-        if num.integrator not in ("symplectic", "pec"):
-            raise ValueError(f"unknown integrator {num.integrator!r}")
-        self.t = float(t)
-        self.steps = int(steps)
-        self.h = num.h
-        self.gx, self.gz = num.gravity
-        skin = num.neighbour_skin * self.h
-        radius = 2.0 * self.h + skin
-        self.grid = Grid.covering(domain.xmin, domain.xmax, domain.zmin, domain.zmax,
-                                  radius, periodic=domain.periodic_x)
-        width = int(math.pi * (radius / num.dp) ** 2 * 1.3) + 8
-        self.timers = {"neighbours": 0.0, "pairs": 0.0, "integration": 0.0,
-                       "viscous solve": 0.0}
-        self.dt_active = dict.fromkeys(DT_LIMITS, 0)
-        self.last_dt = 0.0
-        self.dt_stable = 0.0
-        self._force_rebuild = True
-        wall = pa.kind == KIND_WALL
-        self.moving_walls = bool(np.any(pa.u[wall] != 0.0) or np.any(pa.w[wall] != 0.0))
-        self._rho0_ref = float(phases.rho0.min())
+        radius, skin, width = self._configure(pa, phases, num, domain, t, steps, visc)
+        self._nl_shape = (radius, skin, width)
         cuda = self.cuda
         self.dph = _Arrays(**{k: cuda.to_device(getattr(phases, k))
                               for k in ("rho0", "tau_y", "k", "n", "mu_reg")})
@@ -567,19 +538,15 @@ class CudaStepper(Stepper):
         self.launch(self.k.row["update_pressure"], d.n, d.n, d.kind, d.rho, d.p, d.phase,
                     self.dph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
         self._version += 1
-        if restored:
-            host_nl = NeighbourList(self.grid, pa.n, radius, skin, width)
-            host_nl.restore(pa)
-            self.nl.upload(host_nl)
-            self._force_rebuild = False
-            self._stats = self._dt_stats(self.nl.n_active)
-        else:
-            self.evaluate()
-            mode = self.visc.in_force_pass
-            self.visc.choose(self)
-            if self.visc.in_force_pass != mode:
-                self.evaluate()
-        self.check_guards(dt=None)
+        self._start(restored)
+
+    def _restore(self) -> None:
+        """`Stepper._restore`: the checkpoint's list, built on the host and uploaded."""
+        host_nl = NeighbourList(self.grid, self._host.n, *self._nl_shape)
+        host_nl.restore(self._host)
+        self.nl.upload(host_nl)
+        self._force_rebuild = False
+        self._stats = self._dt_stats(self.nl.n_active)
 
     # -- device plumbing ---------------------------------------------------------------
     def launch(self, kernel, count: int, *args) -> None:
@@ -681,64 +648,41 @@ class CudaStepper(Stepper):
         self.timers["neighbours"] += t1 - t0
         self.timers["pairs"] += t2 - t1
 
-    # -- one step ----------------------------------------------------------------------
+    # -- one step: `Stepper.advance`'s sequence with these kernels -------------------
     def advance(self, t_target: float = math.inf) -> float:
-        """`Stepper.advance` on the device (the same sequence, guards and counters)."""
-        d, num, ph, k = self.d, self.num, self.dph, self.k
         self._version += 1
-        self.visc.choose(self)
-        if num.integrator == "symplectic" and self.steps > 0:
-            self.evaluate()
-        dt, limit = self.stable_dt()
-        if not dt >= num.dt_min:
-            raise Unstable("time step collapse", self.t, -1,
-                           f"dt = {dt:.3g} s below dt_min = {num.dt_min:.3g} s "
-                           f"(active bound: {limit})")
-        self.dt_active[limit] += 1
-        self.dt_stable = dt
-        dt = min(dt, t_target - self.t) if t_target - self.t > 1e-12 else dt
-        dm = self.domain
-        t0 = time.perf_counter()
-        self.visc.before_predictor(self)
-        self.launch(k.row["predictor"], d.n, d.n, d.kind, d.phase, d.x, d.z, d.u, d.w,
+        return super().advance(t_target)
+
+    def _predictor(self, dt: float) -> None:
+        d, num, ph, dm = self.d, self.num, self.dph, self.domain
+        self.launch(self.k.row["predictor"], d.n, d.n, d.kind, d.phase, d.x, d.z, d.u, d.w,
                     d.rho, d.p, d.ax, d.az, d.drho, d.x0, d.z0, d.u0, d.w0, d.rho_n, dt,
                     ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
                     dm.periodic_x, dm.xmin, dm.lx)
-        self._sync()
-        self.timers["integration"] += time.perf_counter() - t0
-        self.evaluate()
-        t0 = time.perf_counter()
-        self.visc.before_corrector(self, dt)
-        self._sync()
-        t1 = time.perf_counter()
-        self.timers["viscous solve"] += t1 - t0
-        t0 = t1
+        self._version += 1
+
+    def _corrector(self, dt: float) -> int:
+        """The corrector on the device; 0: the outflow count comes with the guards."""
+        d, num, ph, dm = self.d, self.num, self.dph, self.domain
         s = num.shifting
-        self.launch(k.row["corrector"], d.n, d.n, d.kind, d.phase, d.x, d.z, d.u, d.w,
+        self.launch(self.k.row["corrector"], d.n, d.n, d.kind, d.phase, d.x, d.z, d.u, d.w,
                     d.rho, d.p, d.ax, d.az, d.drho, d.x0, d.z0, d.u0, d.w0, d.rho_n, dt,
                     ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
                     dm.periodic_x, dm.xmin, dm.lx, s.enabled, s.coefficient,
                     s.surface_threshold, s.clamp, self.h, num.dp,
                     d.gcx, d.gcz, d.divr, dm.outflow_x, d.sx, d.sz)
-        self._sync()
-        t1 = time.perf_counter()
-        self.timers["integration"] += t1 - t0
-        if s.enabled and s.consistent:
-            n = self.nl.n_active
-            nl, g = self.nl, self.grid
-            self.launch(k.row["shift_density"], n, n, d.x, d.z, d.kind, d.vol, d.rho, d.sx,
-                        d.sz, nl.nbr, nl.nn, self.h, g.periodic, g.lx, d.divr,
-                        s.surface_threshold, d.drho_shift)
-            self.launch(k.row["apply_shift_density"], n, n, d.kind, d.rho, d.drho_shift,
-                        d.p, d.phase, ph.rho0, num.c0, num.gamma, num.rho_min,
-                        num.rho_max)
-        self._sync()
-        self.timers["pairs"] += time.perf_counter() - t1
-        self.t += dt
-        self.steps += 1
-        self.last_dt = dt
-        self.check_guards(dt)
-        return dt
+        self._version += 1
+        return 0
+
+    def _shift_density(self) -> None:
+        d, num, ph, k = self.d, self.num, self.dph, self.k
+        s, n, nl, g = num.shifting, self.nl.n_active, self.nl, self.grid
+        self.launch(k.row["shift_density"], n, n, d.x, d.z, d.kind, d.vol, d.rho, d.sx,
+                    d.sz, nl.nbr, nl.nn, self.h, g.periodic, g.lx, d.divr,
+                    s.surface_threshold, d.drho_shift)
+        self.launch(k.row["apply_shift_density"], n, n, d.kind, d.rho, d.drho_shift,
+                    d.p, d.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
+        self._version += 1
 
     # -- guards ------------------------------------------------------------------------
     def check_guards(self, dt) -> None:

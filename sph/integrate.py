@@ -198,12 +198,22 @@ class Stepper:
         forces and rates of the last evaluation included), so the run continues exactly
         as if it had not been interrupted."""
         self.pa = pa
+        radius, skin, width = self._configure(
+            pa, phases, num, domain, t, steps,
+            make_viscosity(num.viscosity, num.implicit_tolerance,
+                           num.implicit_max_iterations, num.implicit_relative_tolerance))
+        self.nl = NeighbourList(self.grid, pa.n, radius, skin, width)
+        update_pressure(pa.n, pa.kind, pa.rho, pa.p, pa.phase, phases.rho0, num.c0,
+                        num.gamma, num.rho_min, num.rho_max)
+        self._start(restored)
+
+    def _configure(self, pa, phases, num, domain, t, steps, visc) -> tuple[float, float, int]:
+        """The state every backend shares (options, counters, the grid); returns the
+        neighbour list's ``(radius, skin, width)``."""
         self.phases = phases
         self.num = num
         self.domain = domain
-        self.visc = make_viscosity(num.viscosity, num.implicit_tolerance,
-                                    num.implicit_max_iterations,
-                                    num.implicit_relative_tolerance)
+        self.visc = visc
         if num.viscous_operator not in ("hybrid", "stress"):
             raise ValueError(f"unknown viscous operator {num.viscous_operator!r}")
         self.morris = num.viscous_operator == "hybrid"
@@ -222,7 +232,6 @@ class Stepper:
         self.grid = Grid.covering(domain.xmin, domain.xmax, domain.zmin, domain.zmax,
                                   radius, periodic=domain.periodic_x)
         width = int(math.pi * (radius / num.dp) ** 2 * 1.3) + 8
-        self.nl = NeighbourList(self.grid, pa.n, radius, skin, width)
         self.timers = {"neighbours": 0.0, "pairs": 0.0, "integration": 0.0,
                        "viscous solve": 0.0}
         self.dt_active = dict.fromkeys(DT_LIMITS, 0)
@@ -231,15 +240,13 @@ class Stepper:
         self._force_rebuild = True
         wall = pa.kind == KIND_WALL
         self.moving_walls = bool(np.any(pa.u[wall] != 0.0) or np.any(pa.w[wall] != 0.0))
-        rho0_min = float(phases.rho0.min())
-        self._rho0_ref = rho0_min
-        update_pressure(pa.n, pa.kind, pa.rho, pa.p, pa.phase, phases.rho0, num.c0,
-                        num.gamma, num.rho_min, num.rho_max)
+        self._rho0_ref = float(phases.rho0.min())
+        return radius, skin, width
+
+    def _start(self, restored: bool) -> None:
+        """The first evaluation (or, from a checkpoint, the saved one) and the guards."""
         if restored:
-            self.nl.restore(pa)
-            self._force_rebuild = False
-            self._stats = dt_stats(self.nl.n_active, pa.kind, pa.u, pa.w, pa.rho, pa.mu,
-                                   pa.ax, pa.az, pa.drho)
+            self._restore()
         else:
             self.evaluate()
             mode = self.visc.in_force_pass
@@ -247,6 +254,14 @@ class Stepper:
             if self.visc.in_force_pass != mode:    # the first step is an explicit one
                 self.evaluate()
         self.check_guards(dt=None)
+
+    def _restore(self) -> None:
+        """Continue a checkpoint: its neighbour list and the rates it saved."""
+        pa = self.pa
+        self.nl.restore(pa)
+        self._force_rebuild = False
+        self._stats = dt_stats(self.nl.n_active, pa.kind, pa.u, pa.w, pa.rho, pa.mu,
+                               pa.ax, pa.az, pa.drho)
 
     # -- forces ---------------------------------------------------------------
     def evaluate(self) -> None:
@@ -316,8 +331,10 @@ class Stepper:
 
     # -- one step -------------------------------------------------------------
     def advance(self, t_target: float = math.inf) -> float:
-        """Take one step (not past ``t_target``); returns the step taken [s]."""
-        pa, num, ph = self.pa, self.num, self.phases
+        """Take one step (not past ``t_target``); returns the step taken [s]. The
+        kernels are the hooks below (`_predictor`, `_corrector`, `_shift_density`), so a
+        backend reuses this sequence, its counters and guards."""
+        num = self.num
         self.visc.choose(self)
         if num.integrator == "symplectic" and self.steps > 0:
             self.evaluate()
@@ -329,35 +346,25 @@ class Stepper:
         self.dt_active[limit] += 1
         self.dt_stable = dt
         dt = min(dt, t_target - self.t) if t_target - self.t > 1e-12 else dt
-        d = self.domain
         t0 = time.perf_counter()
         self.visc.before_predictor(self)
-        predictor(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
-                  pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
-                  ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
-                  d.periodic_x, d.xmin, d.lx)
+        self._predictor(dt)
+        self._sync()
         self.timers["integration"] += time.perf_counter() - t0
         self.evaluate()
         t0 = time.perf_counter()
         self.visc.before_corrector(self, dt)
+        self._sync()
         t1 = time.perf_counter()
         self.timers["viscous solve"] += t1 - t0
         t0 = t1
-        s = num.shifting
-        n_out = corrector(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
-                          pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
-                          ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
-                          d.periodic_x, d.xmin, d.lx, s.enabled, s.coefficient,
-                          s.surface_threshold, s.clamp, self.h, num.dp,
-                          pa.gcx, pa.gcz, pa.divr, d.outflow_x, pa.sx, pa.sz)
+        n_out = self._corrector(dt)
+        self._sync()
         t1 = time.perf_counter()
         self.timers["integration"] += t1 - t0
-        if s.enabled and s.consistent:
-            shift_density(self.nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.rho, pa.sx, pa.sz,
-                          self.nl.nbr, self.nl.nn, self.h, self.grid.periodic, self.grid.lx,
-                          pa.divr, s.surface_threshold, pa.drho_shift)
-            apply_shift_density(self.nl.n_active, pa.kind, pa.rho, pa.drho_shift, pa.p,
-                                pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
+        if num.shifting.enabled and num.shifting.consistent:
+            self._shift_density()
+        self._sync()
         self.timers["pairs"] += time.perf_counter() - t1
         if n_out:
             self._force_rebuild = True
@@ -366,6 +373,37 @@ class Stepper:
         self.last_dt = dt
         self.check_guards(dt)
         return dt
+
+    # -- the step's kernels (a backend replaces these, not the sequence) --------
+    def _sync(self) -> None:
+        """Wait for queued work before reading a timer (nothing to wait for here)."""
+
+    def _predictor(self, dt: float) -> None:
+        pa, num, ph, d = self.pa, self.num, self.phases, self.domain
+        predictor(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
+                  pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
+                  ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
+                  d.periodic_x, d.xmin, d.lx)
+
+    def _corrector(self, dt: float) -> int:
+        """The corrector; returns how many particles left through the outflow."""
+        pa, num, ph, d = self.pa, self.num, self.phases, self.domain
+        s = num.shifting
+        return corrector(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
+                         pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
+                         ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
+                         d.periodic_x, d.xmin, d.lx, s.enabled, s.coefficient,
+                         s.surface_threshold, s.clamp, self.h, num.dp,
+                         pa.gcx, pa.gcz, pa.divr, d.outflow_x, pa.sx, pa.sz)
+
+    def _shift_density(self) -> None:
+        """Consistent shifting: the shift's share of the density change."""
+        pa, num, ph, s = self.pa, self.num, self.phases, self.num.shifting
+        shift_density(self.nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.rho, pa.sx, pa.sz,
+                      self.nl.nbr, self.nl.nn, self.h, self.grid.periodic, self.grid.lx,
+                      pa.divr, s.surface_threshold, pa.drho_shift)
+        apply_shift_density(self.nl.n_active, pa.kind, pa.rho, pa.drho_shift, pa.p,
+                            pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
 
     # -- guards ---------------------------------------------------------------
     def check_guards(self, dt) -> None:
