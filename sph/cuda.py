@@ -45,7 +45,6 @@ import inspect
 import math
 import os
 import textwrap
-import time
 import types
 
 import numpy as np
@@ -606,83 +605,23 @@ class CudaStepper(Stepper):
     def stress_viscosity(self):
         return self.d.mut if self.morris else self.d.mu
 
-    # -- forces ------------------------------------------------------------------------
-    def evaluate(self) -> None:
-        """`Stepper.evaluate` on the device: the same kernels' rows, same arguments."""
-        d, num, ph, k = self.d, self.num, self.dph, self.k
+    # -- the step: `Stepper.evaluate` and `Stepper.advance` with these hooks ----------
+    def _call(self, name: str, *args) -> None:
+        """Launch the device row of the CPU kernel ``name``, one thread per row."""
+        self.launch(self.k.row[name], args[0], *args)
         self._version += 1
-        t0 = time.perf_counter()
-        if self._force_rebuild or self.nl.needs_rebuild(d):
-            self.nl.rebuild(d)
-            self._force_rebuild = False
-        self._sync()
-        t1 = time.perf_counter()
-        n = self.nl.n_active
-        g = self.grid
-        nl = self.nl
-        self.launch(k.row["update_volume"], n, n, d.kind, d.mass, d.rho, d.vol,
-                    num.dp * num.dp)
-        self.launch(k.row["gradient_pass"], n, n, d.x, d.z, d.u, d.w, d.rho, d.p, d.vol,
-                    d.kind, d.phase, d.wnx, d.wnz, d.wd, nl.nbr, nl.nn, self.h, num.dp,
-                    g.periodic, g.lx, self.gx, self.gz, num.wall_beta_max,
-                    ph.tau_y, ph.k, ph.n, ph.mu_reg,
-                    d.txx, d.txz, d.tzz, d.gdot, d.mu, d.cx, d.cz,
-                    d.gcx, d.gcz, d.divr, d.wall_s, d.qxx, d.qxz, d.qzx, d.qzz,
-                    d.binv, d.muw, self.bn_lo, self.bn_hi, self.fluid_rows)
-        if self.morris:
-            if self.fluid_rows:
-                self.launch(k.row["transpose_viscosity"], n, n, d.x, d.z, d.kind, d.mu,
-                            nl.nbr, nl.nn, self.h, g.periodic, g.lx, d.mut, d.qxx, d.qxz,
-                            d.qzx, d.qzz)
-            s = (d.qxx, d.qxz, d.qzx, d.qzz)
-        else:
-            s = (d.txx, d.txz, d.txz, d.tzz)
-        self.launch(k.row["force_pass"], n, n, d.x, d.z, d.u, d.w, d.rho, d.p, d.vol,
-                    d.kind, d.phase, d.wnx, d.wnz, d.wd, nl.nbr, nl.nn, self.h, num.dp,
-                    g.periodic, g.lx, self.gx, self.gz, num.c0, num.gamma,
-                    num.density_diffusion, num.artificial_viscosity,
-                    self.visc.in_force_pass, self.morris, num.wall_beta_max, ph.rho0,
-                    d.mu, d.muw, d.binv, *s, d.cx, d.cz, d.ax, d.az, d.drho)
-        self._stats = self._dt_stats(n)
-        t2 = time.perf_counter()
-        self.timers["neighbours"] += t1 - t0
-        self.timers["pairs"] += t2 - t1
 
-    # -- one step: `Stepper.advance`'s sequence with these kernels -------------------
+    @property
+    def _state(self):
+        return self.d
+
+    @property
+    def _phase_arrays(self):
+        return self.dph
+
     def advance(self, t_target: float = math.inf) -> float:
         self._version += 1
         return super().advance(t_target)
-
-    def _predictor(self, dt: float) -> None:
-        d, num, ph, dm = self.d, self.num, self.dph, self.domain
-        self.launch(self.k.row["predictor"], d.n, d.n, d.kind, d.phase, d.x, d.z, d.u, d.w,
-                    d.rho, d.p, d.ax, d.az, d.drho, d.x0, d.z0, d.u0, d.w0, d.rho_n, dt,
-                    ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
-                    dm.periodic_x, dm.xmin, dm.lx)
-        self._version += 1
-
-    def _corrector(self, dt: float) -> int:
-        """The corrector on the device; 0: the outflow count comes with the guards."""
-        d, num, ph, dm = self.d, self.num, self.dph, self.domain
-        s = num.shifting
-        self.launch(self.k.row["corrector"], d.n, d.n, d.kind, d.phase, d.x, d.z, d.u, d.w,
-                    d.rho, d.p, d.ax, d.az, d.drho, d.x0, d.z0, d.u0, d.w0, d.rho_n, dt,
-                    ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
-                    dm.periodic_x, dm.xmin, dm.lx, s.enabled, s.coefficient,
-                    s.surface_threshold, s.clamp, self.h, num.dp,
-                    d.gcx, d.gcz, d.divr, dm.outflow_x, d.sx, d.sz)
-        self._version += 1
-        return 0
-
-    def _shift_density(self) -> None:
-        d, num, ph, k = self.d, self.num, self.dph, self.k
-        s, n, nl, g = num.shifting, self.nl.n_active, self.nl, self.grid
-        self.launch(k.row["shift_density"], n, n, d.x, d.z, d.kind, d.vol, d.rho, d.sx,
-                    d.sz, nl.nbr, nl.nn, self.h, g.periodic, g.lx, d.divr,
-                    s.surface_threshold, d.drho_shift)
-        self.launch(k.row["apply_shift_density"], n, n, d.kind, d.rho, d.drho_shift,
-                    d.p, d.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
-        self._version += 1
 
     # -- guards ------------------------------------------------------------------------
     def check_guards(self, dt) -> None:

@@ -260,45 +260,41 @@ class Stepper:
         pa = self.pa
         self.nl.restore(pa)
         self._force_rebuild = False
-        self._stats = dt_stats(self.nl.n_active, pa.kind, pa.u, pa.w, pa.rho, pa.mu,
-                               pa.ax, pa.az, pa.drho)
+        self._stats = self._dt_stats(self.nl.n_active)
 
     # -- forces ---------------------------------------------------------------
     def evaluate(self) -> None:
         """Both passes at the current state (rebuilding the list when needed)."""
-        pa, num, ph = self.pa, self.num, self.phases
+        pa, num, ph, call = self._state, self.num, self._phase_arrays, self._call
         t0 = time.perf_counter()
         if self._force_rebuild or self.nl.needs_rebuild(pa):
             self.nl.rebuild(pa)
             self._force_rebuild = False
+        self._sync()
         t1 = time.perf_counter()
-        n = self.nl.n_active
-        g = self.grid
-        update_volume(n, pa.kind, pa.mass, pa.rho, pa.vol, num.dp * num.dp)
-        gradient_pass(n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.vol, pa.kind, pa.phase,
-                      pa.wnx, pa.wnz, pa.wd, self.nl.nbr, self.nl.nn, self.h, num.dp,
-                      g.periodic, g.lx, self.gx, self.gz, num.wall_beta_max,
-                      ph.tau_y, ph.k, ph.n, ph.mu_reg,
-                      pa.txx, pa.txz, pa.tzz, pa.gdot, pa.mu, pa.cx, pa.cz,
-                      pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
-                      pa.binv, pa.muw, self.bn_lo, self.bn_hi, self.fluid_rows)
+        n, nl, g = self.nl.n_active, self.nl, self.grid
+        call("update_volume", n, pa.kind, pa.mass, pa.rho, pa.vol, num.dp * num.dp)
+        call("gradient_pass", n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.vol, pa.kind,
+             pa.phase, pa.wnx, pa.wnz, pa.wd, nl.nbr, nl.nn, self.h, num.dp,
+             g.periodic, g.lx, self.gx, self.gz, num.wall_beta_max,
+             ph.tau_y, ph.k, ph.n, ph.mu_reg,
+             pa.txx, pa.txz, pa.tzz, pa.gdot, pa.mu, pa.cx, pa.cz,
+             pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
+             pa.binv, pa.muw, self.bn_lo, self.bn_hi, self.fluid_rows)
         if self.morris:
             if self.fluid_rows:
-                transpose_viscosity(n, pa.x, pa.z, pa.kind, pa.mu, self.nl.nbr, self.nl.nn,
-                                    self.h, g.periodic, g.lx, pa.mut, pa.qxx, pa.qxz,
-                                    pa.qzx, pa.qzz)
+                call("transpose_viscosity", n, pa.x, pa.z, pa.kind, pa.mu, nl.nbr, nl.nn,
+                     self.h, g.periodic, g.lx, pa.mut, pa.qxx, pa.qxz, pa.qzx, pa.qzz)
             s = (pa.qxx, pa.qxz, pa.qzx, pa.qzz)
         else:
             s = (pa.txx, pa.txz, pa.txz, pa.tzz)
-        force_pass(n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.vol, pa.kind, pa.phase,
-                   pa.wnx, pa.wnz, pa.wd, self.nl.nbr, self.nl.nn, self.h, num.dp,
-                   g.periodic, g.lx, self.gx, self.gz, num.c0, num.gamma,
-                   num.density_diffusion, num.artificial_viscosity,
-                   self.visc.in_force_pass, self.morris, num.wall_beta_max, ph.rho0,
-                   pa.mu, pa.muw, pa.binv, *s, pa.cx, pa.cz,
-                   pa.ax, pa.az, pa.drho)
-        self._stats = dt_stats(n, pa.kind, pa.u, pa.w, pa.rho, pa.mu, pa.ax, pa.az,
-                               pa.drho)
+        call("force_pass", n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.vol, pa.kind,
+             pa.phase, pa.wnx, pa.wnz, pa.wd, nl.nbr, nl.nn, self.h, num.dp,
+             g.periodic, g.lx, self.gx, self.gz, num.c0, num.gamma,
+             num.density_diffusion, num.artificial_viscosity,
+             self.visc.in_force_pass, self.morris, num.wall_beta_max, ph.rho0,
+             pa.mu, pa.muw, pa.binv, *s, pa.cx, pa.cz, pa.ax, pa.az, pa.drho)
+        self._stats = self._dt_stats(n)
         t2 = time.perf_counter()
         self.timers["neighbours"] += t1 - t0
         self.timers["pairs"] += t2 - t1
@@ -374,36 +370,61 @@ class Stepper:
         self.check_guards(dt)
         return dt
 
-    # -- the step's kernels (a backend replaces these, not the sequence) --------
+    # -- the step's kernels ----------------------------------------------------------
+    # A backend replaces `_call`, `_state`, `_phase_arrays`, `_dt_stats` and `_sync`,
+    # never the sequence: the same kernels with the same arguments in the same order.
+    _KERNELS = {f.__name__: f for f in (
+        update_volume, gradient_pass, transpose_viscosity, force_pass, predictor, corrector,
+        shift_density, apply_shift_density)}
+
+    def _call(self, name: str, *args):
+        """Run kernel ``name`` (its first argument is the row count)."""
+        return self._KERNELS[name](*args)
+
+    @property
+    def _state(self):
+        """The particle arrays the kernels read and write."""
+        return self.pa
+
+    @property
+    def _phase_arrays(self):
+        return self.phases
+
+    def _dt_stats(self, n: int) -> tuple:
+        pa = self.pa
+        return dt_stats(n, pa.kind, pa.u, pa.w, pa.rho, pa.mu, pa.ax, pa.az, pa.drho)
+
     def _sync(self) -> None:
         """Wait for queued work before reading a timer (nothing to wait for here)."""
 
     def _predictor(self, dt: float) -> None:
-        pa, num, ph, d = self.pa, self.num, self.phases, self.domain
-        predictor(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
-                  pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
-                  ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
-                  d.periodic_x, d.xmin, d.lx)
+        pa, num, ph, d = self._state, self.num, self._phase_arrays, self.domain
+        self._call("predictor", pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho,
+                   pa.p, pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
+                   ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
+                   d.periodic_x, d.xmin, d.lx)
 
     def _corrector(self, dt: float) -> int:
-        """The corrector; returns how many particles left through the outflow."""
-        pa, num, ph, d = self.pa, self.num, self.phases, self.domain
+        """The corrector; returns how many particles left through the outflow (a
+        backend that counts them with the guards returns 0)."""
+        pa, num, ph, d = self._state, self.num, self._phase_arrays, self.domain
         s = num.shifting
-        return corrector(pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p,
-                         pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0, pa.rho_n, dt,
-                         ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max,
-                         d.periodic_x, d.xmin, d.lx, s.enabled, s.coefficient,
-                         s.surface_threshold, s.clamp, self.h, num.dp,
-                         pa.gcx, pa.gcz, pa.divr, d.outflow_x, pa.sx, pa.sz)
+        return self._call("corrector", pa.n, pa.kind, pa.phase, pa.x, pa.z, pa.u, pa.w,
+                          pa.rho, pa.p, pa.ax, pa.az, pa.drho, pa.x0, pa.z0, pa.u0, pa.w0,
+                          pa.rho_n, dt, ph.rho0, num.c0, num.gamma, num.rho_min,
+                          num.rho_max, d.periodic_x, d.xmin, d.lx, s.enabled,
+                          s.coefficient, s.surface_threshold, s.clamp, self.h, num.dp,
+                          pa.gcx, pa.gcz, pa.divr, d.outflow_x, pa.sx, pa.sz) or 0
 
     def _shift_density(self) -> None:
         """Consistent shifting: the shift's share of the density change."""
-        pa, num, ph, s = self.pa, self.num, self.phases, self.num.shifting
-        shift_density(self.nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.rho, pa.sx, pa.sz,
-                      self.nl.nbr, self.nl.nn, self.h, self.grid.periodic, self.grid.lx,
-                      pa.divr, s.surface_threshold, pa.drho_shift)
-        apply_shift_density(self.nl.n_active, pa.kind, pa.rho, pa.drho_shift, pa.p,
-                            pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
+        pa, num, ph, s = self._state, self.num, self._phase_arrays, self.num.shifting
+        n, nl, g = self.nl.n_active, self.nl, self.grid
+        self._call("shift_density", n, pa.x, pa.z, pa.kind, pa.vol, pa.rho, pa.sx, pa.sz,
+                   nl.nbr, nl.nn, self.h, g.periodic, g.lx, pa.divr, s.surface_threshold,
+                   pa.drho_shift)
+        self._call("apply_shift_density", n, pa.kind, pa.rho, pa.drho_shift, pa.p,
+                   pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
 
     # -- guards ---------------------------------------------------------------
     def check_guards(self, dt) -> None:
