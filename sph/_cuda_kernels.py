@@ -5,7 +5,7 @@ import math
 
 from numba import cuda, float64
 
-from . import neighbours
+from . import implicit, neighbours
 from .cuda import MAXCOL, RC, TPB, device_function
 from .particles import KIND_FLUID, KIND_OUT, KIND_WALL
 
@@ -287,6 +287,9 @@ def dot_vals(n, kind, au, aw, bu, bw, vals):
             s = au[i] * bu[i] + aw[i] * bw[i]
         vals[0, i] = s
 
+_cg_update_slot = device_function(implicit.cg_update_slot)
+
+
 @cuda.jit
 def cg_update(n, kind, mass, alpha, xu, xw, pu, pw, ru, rw, qu, qw, d00, d01, d11,
               zu, zw, vals):
@@ -296,18 +299,8 @@ def cg_update(n, kind, mass, alpha, xu, xw, pu, pw, ru, rw, qu, qw, d00, d01, d1
         rz = 0.0
         e2 = 0.0
         if i < n and kind[i] == KIND_FLUID:
-            xu[i] += alpha * pu[i]
-            xw[i] += alpha * pw[i]
-            r0 = ru[i] - alpha * qu[i]
-            r1 = rw[i] - alpha * qw[i]
-            ru[i] = r0
-            rw[i] = r1
-            z0 = d00[i] * r0 + d01[i] * r1
-            z1 = d01[i] * r0 + d11[i] * r1
-            zu[i] = z0
-            zw[i] = z1
-            rz = r0 * z0 + r1 * z1
-            e2 = (r0 * r0 + r1 * r1) / mass[i]
+            rz, e2 = _cg_update_slot(i, alpha, mass, xu, xw, pu, pw, ru, rw, qu, qw, d00,
+                                     d01, d11, zu, zw)
         vals[0, i] = rz
         vals[1, i] = e2
 

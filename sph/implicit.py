@@ -46,7 +46,7 @@ import math
 import numpy as np
 from numba import prange
 
-from ._jit import kernel
+from ._jit import formula, kernel
 from .kernels import wendland_f
 from .neighbours import min_image
 from .particles import KIND_FLUID, KIND_WALL
@@ -227,29 +227,37 @@ def block_dot(n, kind, au, aw, bu, bw, out):
         out[b] = s
 
 
+@formula
+def cg_update_slot(i, alpha, mass, xu, xw, pu, pw, ru, rw, qu, qw, d00, d01, d11, zu, zw):
+    """Slot ``i`` of the CG update: ``x += alpha p``, ``r -= alpha q``, ``z = D^-1 r``;
+    returns its ``r . z`` and ``|r|^2 / m`` (the cuda backend's kernel calls it too)."""
+    xu[i] += alpha * pu[i]
+    xw[i] += alpha * pw[i]
+    r0 = ru[i] - alpha * qu[i]
+    r1 = rw[i] - alpha * qw[i]
+    ru[i] = r0
+    rw[i] = r1
+    z0 = d00[i] * r0 + d01[i] * r1
+    z1 = d01[i] * r0 + d11[i] * r1
+    zu[i] = z0
+    zw[i] = z1
+    return r0 * z0 + r1 * z1, (r0 * r0 + r1 * r1) / mass[i]
+
+
 @kernel(parallel=True)
 def cg_update(n, kind, mass, alpha, xu, xw, pu, pw, ru, rw, qu, qw, d00, d01, d11,
               zu, zw, out_rz, out_e2):
-    """``x += alpha p``, ``r -= alpha q``, ``z = D^-1 r``; per block ``r . z`` and
-    ``sum |r|^2 / m``."""
+    """`cg_update_slot` on fluid slots; per block ``r . z`` and ``sum |r|^2 / m``."""
     for b in prange(out_rz.shape[0]):
         rz = 0.0
         e2 = 0.0
         for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
             if kind[i] != KIND_FLUID:
                 continue
-            xu[i] += alpha * pu[i]
-            xw[i] += alpha * pw[i]
-            r0 = ru[i] - alpha * qu[i]
-            r1 = rw[i] - alpha * qw[i]
-            ru[i] = r0
-            rw[i] = r1
-            z0 = d00[i] * r0 + d01[i] * r1
-            z1 = d01[i] * r0 + d11[i] * r1
-            zu[i] = z0
-            zw[i] = z1
-            rz += r0 * z0 + r1 * z1
-            e2 += (r0 * r0 + r1 * r1) / mass[i]
+            a, c = cg_update_slot(i, alpha, mass, xu, xw, pu, pw, ru, rw, qu, qw, d00, d01,
+                                  d11, zu, zw)
+            rz += a
+            e2 += c
         out_rz[b] = rz
         out_e2[b] = e2
 
