@@ -30,7 +30,8 @@ segment (`bench_downstream`; not in the default list):
   at ``medium``) and cached, keyed by the resolved run file, under ``$SPH_BENCH_CACHE``
   (default ``~/.cache/sph-entrainment/bench``); the path is printed. The first
   ``--segment-seconds`` (1) simulated seconds are timed under today's scheme,
-  ``time_stepping: acoustic`` at the study's A_CFL 0.2 (`ACOUSTIC_BASELINE`), and under
+  ``time_stepping: acoustic`` at the study's A_CFL 0.2 with the symplectic integrator
+  (`ACOUSTIC_BASELINE`), and under
   ``dual`` with the preset's numerics, in one run, stepping to the output times as ``sph
   run`` does (compile excluded by a short untimed run of each first). One line per scheme,
   and one for the pair: ``speedup`` (acoustic wall time over dual) and the differences of
@@ -286,7 +287,7 @@ def dambreak_state(preset: str, config_dir: Path | None = None, threads: int | N
 
 
 # the baseline: today's scheme at the study's A_CFL
-ACOUSTIC_BASELINE = {"time_stepping": "acoustic", "cfl": 0.2}
+ACOUSTIC_BASELINE = {"time_stepping": "acoustic", "cfl": 0.2, "integrator": "symplectic"}
 
 
 def _downstream_stepper(cfg: dict, state: Path, scheme: str):

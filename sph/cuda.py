@@ -274,7 +274,7 @@ class CudaImplicitViscosity(ImplicitViscosity):
             xu, xw = s.solve(stepper, dt, change, msum, mv2, guess)
         except implicit.ViscousSolveFailed as e:
             raise Unstable("viscous solver", stepper.t, -1, str(e)) from None
-        self._count(s.last_iterations)
+        self._count(s.last_iterations, s.last_stop)
         k.visc_accel[_blocks(d.n), TPB](d.n, d.kind, xu, xw, vu, vw, dt, d.avx, d.avz,
                                        d.ax, d.az)
         return xu, xw
@@ -311,6 +311,7 @@ class CudaViscousSolver:
         self.last_iterations = 0
         self.last_error = 0.0
         self.last_tol = 0.0
+        self.last_stop = "bound"
         # the option as given (auto: block-Jacobi here, the cuda backend's only one)
         self.preconditioner = st.num.viscous_preconditioner
         self.amg_solves = 0
@@ -367,7 +368,8 @@ class CudaViscousSolver:
         it = 0
         cg_dir = k.row["cg_direction"]
         st.launch(cg_dir, n, n, d.kind, 0.0, a.zu, a.zw, a.pu, a.pw)
-        while err > tol:
+        stop = implicit.StopTest(tol, msum)
+        while not stop.done(err):
             if it >= self.max_iterations:
                 self.last_iterations, self.last_error = it, err
                 raise implicit.ViscousSolveFailed(
@@ -382,13 +384,14 @@ class CudaViscousSolver:
                     f"breakdown (p.Ap = {pq:.3g}) after {it} iterations: the viscous "
                     "operator is not positive definite here")
             alpha = rz / pq
+            stop.add(alpha, rz)
             rz_new, e2 = self._cg_update(st, n, alpha)
             err = math.sqrt(max(e2, 0.0) / msum)
             st.launch(cg_dir, n, n, d.kind, rz_new / rz if rz > 0.0 else 0.0, a.zu, a.zw,
                       a.pu, a.pw)
             rz = rz_new
             it += 1
-        self.last_iterations, self.last_error = it, err
+        self.last_iterations, self.last_error, self.last_stop = it, err, stop.last
         return a.xu, a.xw
 
 

@@ -36,6 +36,18 @@ hide (implicit-viscosity.md section 2.3); the relative part keeps slow flows, wh
 step-to-step changes are far below ``tol``, from stopping before the first iteration.
 A floor of 1e-13 of the RMS velocity stops the iteration at round-off.
 
+In stiff material the residual bound overstates the error by the stiffness: in a plug
+``dt K`` is 1e3 times ``M``, and at the dual scheme's long steps the bound read 40 times
+the true error when it stopped (measured on the medium control segment: 50 iterations,
+the true error 5e-9 m/s at a bound of 2e-7). So the solve also stops on the
+Hestenes-Stiefel estimate of the energy-norm error (Strakos & Tichy 2002, "On error
+estimation in the conjugate gradient method and why it works in finite precision
+computations", Electron. Trans. Numer. Anal. 13, 56): ``|x* - x_k|_A^2 = sum_{j>=k}
+alpha_j r_j . z_j``, summed over the next ``ENERGY_DELAY`` iterations; since ``M + dt K
+>= M`` the energy norm bounds the mass-weighted error, and the solve returns the iterate
+``ENERGY_DELAY`` iterations past the one estimated, whose error is smaller still (CG
+decreases the energy norm monotonically). `StopTest` holds both tests for both backends.
+
 Reductions are summed over fixed blocks of ``BLOCK`` slots, then in a fixed order, so
 the iterates, and the run, are bitwise the same for any number of threads.
 """
@@ -564,6 +576,36 @@ class AMGPreconditioner:
         zw[self.slots] = self._x[:n0, 1]
 
 
+ENERGY_DELAY = 4
+
+
+class StopTest:
+    """When the conjugate gradients stop (module docstring): the mass-weighted residual
+    bound ``err <= tol``, or the Hestenes-Stiefel energy-norm estimate of the iterate
+    ``ENERGY_DELAY`` iterations back at most ``tol`` (``last`` says which stopped it)."""
+
+    def __init__(self, tol: float, msum: float):
+        self.tol = tol
+        self.lim = tol * tol * msum
+        self.terms: list[float] = []
+        self.last = "bound"
+
+    def done(self, err: float) -> bool:
+        """The stopping test after an iteration (or before the first) with bound ``err``."""
+        if err <= self.tol:
+            self.last = "bound"
+            return True
+        k = len(self.terms)
+        if k >= ENERGY_DELAY and sum(self.terms[k - ENERGY_DELAY:]) <= self.lim:
+            self.last = "energy"
+            return True
+        return False
+
+    def add(self, alpha: float, rz: float) -> None:
+        """An iteration's ``alpha_j r_j . z_j`` (``rz`` before the update)."""
+        self.terms.append(alpha * rz)
+
+
 class ViscousSolveFailed(RuntimeError):
     """The conjugate gradients did not reach the tolerance (or broke down)."""
 
@@ -593,6 +635,7 @@ class ViscousSolver:
         self.blk2 = np.zeros(nb, dtype=np.float64)
         self.last_iterations = 0
         self.last_error = 0.0
+        self.last_stop = "bound"
         self.amg = None
 
     def _choose(self, st, dt: float) -> None:
@@ -682,7 +725,8 @@ class ViscousSolver:
         self.last_tol = tol
         it = 0
         cg_direction(n, kind, 0.0, zu, zw, pu, pw)
-        while err > tol:
+        stop = StopTest(tol, msum)
+        while not stop.done(err):
             if it >= self.max_iterations:
                 self.last_iterations, self.last_error = it, err
                 raise ViscousSolveFailed(
@@ -697,6 +741,7 @@ class ViscousSolver:
                                          "iterations: the viscous operator is not "
                                          "positive definite here")
             alpha = rz / pq
+            stop.add(alpha, rz)
             cg_update(n, kind, pa.mass, alpha, xu, xw, pu, pw, ru, rw, qu, qw,
                       a["d00"], a["d01"], a["d11"], zu, zw, self.blk1, self.blk2)
             rz_new = float(np.sum(self.blk1))
@@ -706,5 +751,5 @@ class ViscousSolver:
             cg_direction(n, kind, rz_new / rz if rz > 0.0 else 0.0, zu, zw, pu, pw)
             rz = rz_new
             it += 1
-        self.last_iterations, self.last_error = it, err
+        self.last_iterations, self.last_error, self.last_stop = it, err, stop.last
         return xu, xw

@@ -125,6 +125,7 @@ class ImplicitViscosity(ExplicitViscosity):
         self.iterations = 0
         self.max_seen = 0
         self.histogram = {}
+        self.energy_stops = 0
 
     def dt_bound(self, h: float, max_mu_over_rho: float) -> float:
         """The explicit bound on explicit steps (``choose``), none on implicit ones."""
@@ -183,14 +184,15 @@ class ImplicitViscosity(ExplicitViscosity):
             xu, xw = solver.solve(stepper, vu, vw, *guess, dt, change)
         except ViscousSolveFailed as e:
             raise Unstable("viscous solver", stepper.t, -1, str(e)) from None
-        self._count(solver.last_iterations)
+        self._count(solver.last_iterations, solver.last_stop)
         fluid = pa.kind == KIND_FLUID
         pa.avx[:] = (xu - vu) / dt * fluid
         pa.avz[:] = (xw - vw) / dt * fluid
         return xu, xw
 
-    def _count(self, it: int) -> None:
+    def _count(self, it: int, stop: str = "bound") -> None:
         self.solves += 1
+        self.energy_stops += stop == "energy"
         self.iterations += it
         self.max_seen = max(self.max_seen, it)
         bucket = 1 << max(it - 1, 0).bit_length() if it else 0
@@ -238,6 +240,8 @@ class ImplicitViscosity(ExplicitViscosity):
             # [upper bound, count] per power-of-two bin of iterations per solve
             "iterations_histogram": [[k, v] for k, v in sorted(self.histogram.items())],
             "tolerance_m_per_s": self.tolerance,
+            # solves stopped by the energy-norm estimate (sph.implicit.StopTest), not the bound
+            "energy_stops": self.energy_stops,
             **self._preconditioner_stats(),
         }
 

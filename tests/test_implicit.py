@@ -155,6 +155,44 @@ def test_implicit_operator_is_the_explicit_viscous_force(operator):
 # Time error: Morris start-up Poiseuille (validation.md section 1.5)
 # --------------------------------------------------------------------------------------
 
+@pytest.mark.parametrize("preconditioner", ["block-jacobi", "amg"])
+def test_solve_error_within_tolerance_when_stopped_by_the_energy_estimate(preconditioner):
+    # A stiff step (mu up to 1e4 Pa s, dt K up to 1e3 M as in a plug at the dual
+    # scheme's long steps): the residual bound overstates the error there, and the
+    # solve stops on the Hestenes-Stiefel energy-norm estimate (sph.implicit.StopTest).
+    # The stopped iterate's mass-weighted RMS error against the exact solution of the
+    # assembled system must still be within the tolerance: ||e||_M <= ||e||_A, and the
+    # returned iterate is ENERGY_DELAY iterations past the one estimated.
+    st = _scene("layer", "implicit", nz=10)
+    pa = st.pa
+    rng = np.random.default_rng(11)
+    fl = pa.kind == KIND_FLUID
+    pa.mu[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
+    pa.muw[fl] = pa.mu[fl]
+    scratch = [np.zeros(pa.n) for _ in range(4)]
+    transpose_viscosity(st.nl.n_active, pa.x, pa.z, pa.kind, pa.mu, st.nl.nbr, st.nl.nn,
+                        st.h, st.grid.periodic, st.grid.lx, pa.mut, *scratch)
+    dt = 2e-2
+    A, slots = _assemble(st, dt)
+    m = len(slots)
+    mass = pa.mass[slots]
+    vs = np.concatenate([pa.u[slots], pa.w[slots]])
+    exact_x = np.linalg.solve(A, np.concatenate([mass, mass]) * vs)
+    tol = 1e-7
+    sol = ViscousSolver(pa.n, tol, 2000, rtol=1.0, preconditioner=preconditioner)
+    xu, xw = sol.solve(st, pa.u.copy(), pa.w.copy(), pa.u.copy(), pa.w.copy(), dt)
+    err = np.sqrt(np.sum(mass * ((xu[slots] - exact_x[:m]) ** 2
+                                 + (xw[slots] - exact_x[m:]) ** 2)) / mass.sum())
+    print(f"{preconditioner}: {sol.last_iterations} iterations, stopped by "
+          f"{sol.last_stop}, bound {sol.last_error:.2e}, true error {err:.2e} m/s")
+    if preconditioner == "block-jacobi":
+        # (multigrid converges so fast on this small cloud that the bound passes the
+        # tolerance within the estimate's delay: it stops by the bound there)
+        assert sol.last_stop == "energy"
+        assert sol.last_error > tol       # the bound alone would have gone on
+    assert err <= tol
+
+
 def _morris_profile(viscosity: str, t_end: float, cfl: float = 0.2):
     from tests.test_validation_channel import M_F, M_L, M_NU, M_RHO, make_channel
     mu = M_NU * M_RHO

@@ -1,10 +1,12 @@
 # Resolution preset "coarse": a laptop campaign (about 5 000 particles in the flume).
 # Merged under a run file that names it (`preset: ../presets/coarse.yaml`); the run
 # file's own keys win.
-numerics: {dp: 0.004, h_over_dp: 1.3, c0: auto, time_stepping: dual, cfl: 0.4}
+numerics: {dp: 0.004, h_over_dp: 1.3, c0: auto, time_stepping: dual, cfl: 0.6,
+           integrator: pec}
 # c0: auto (sph/soundspeed.py, README 'Sensitivity campaign'): the solver takes the
 # smallest c0 with Mach <= 0.1 and density variation <= 0.5 % for each segment: about
 # 19 m/s for the dam break, 9-12 m/s for the slow downstream segments (run.json:
-# sound_speed). time_stepping dual with acoustic sub-steps at CFL 0.4 (sph/integrate.py;
-# README 'Time stepping'): measured against the acoustic scheme at the study's CFL 0.2
-# by `sph bench --scene downstream-coarse`.
+# sound_speed). time_stepping dual with acoustic sub-steps at CFL 0.6 of the one-evaluation
+# pec integrator (sph/integrate.py; README 'Time stepping': on the medium control segment
+# 1.28x cheaper than symplectic sub-steps at CFL 0.4, front 0.12 % apart): measured
+# against the acoustic scheme at the study's CFL 0.2 by `sph bench --scene downstream-coarse`.
