@@ -39,6 +39,7 @@ from .kernels import wendland_f, wendland_w
 from .neighbours import min_image
 from .particles import KIND_FLUID, KIND_WALL
 from .rheology import hb_viscosity, shear_rate_norm
+from .shifting import tensile_weight
 from .viscous_terms import morris_pair, morris_wall_pair, pair_volume, stress_pair
 from .walls import mirror_beta, surface_distance
 
@@ -48,12 +49,15 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
                   nbr, nn, h, dp, periodic, lx, gx, gz, beta_max,
                   ph_tau_y, ph_k, ph_n, ph_mu_reg,
                   txx, txz, tzz, gdot, mu, cx, cz, gcx, gcz, divr, wall_s,
-                  qxx, qxz, qzx, qzz, binv, muw, bn_lo, bn_hi, fluid_rows, flow):
+                  qxx, qxz, qzx, qzz, binv, muw, bn_lo, bn_hi, fluid_rows, flow,
+                  tensile_r, gtx, gtz):
     """Pass A (see module docstring). Writes the arrays after ``ph_mu_reg``;
     ``q = G^T`` (scaled to the transpose part of the stress by `transpose_viscosity`). With
     ``flow`` false the fluid rows keep their viscosities and stresses (``gdot, mu, tau,
     q, muw``) and only the geometry is recomputed (``binv``, the wall vector, the
     shifting sums, the wall distance: dual time stepping's end-of-step pass). With
+    ``tensile_r`` > 0 the tensile-weighted shifting sums ``gtx, gtz`` are computed too
+    (`sph.shifting`, scheme ``delta-plus``). With
     ``fluid_rows`` false only the wall rows are computed (inviscid runs without
     shifting need nothing else from this pass)."""
     r2max = 4.0 * h * h
@@ -90,6 +94,8 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
         ccz = 0.0
         gcxi = 0.0
         gczi = 0.0
+        gtxi = 0.0
+        gtzi = 0.0
         dv = 0.0
         wall_r2 = 1e300
         wall_d = 1e300
@@ -102,7 +108,8 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
             r2 = dx * dx + dz * dz
             if r2 >= r2max:
                 continue
-            f = wendland_f(math.sqrt(r2), h)
+            rij = math.sqrt(r2)
+            f = wendland_f(rij, h)
             gwx = f * dx
             gwz = f * dz
             if kind[j] == KIND_FLUID:
@@ -127,6 +134,10 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
             g11 += vj * dw * gwz
             gcxi += vj * gwx
             gczi += vj * gwz
+            if tensile_r > 0.0:
+                tw = vj * tensile_weight(rij, h, dp, tensile_r)
+                gtxi += tw * gwx
+                gtzi += tw * gwz
             dv -= vj * f * r2
             btr -= vj * f * r2
         # lattice normalisation: the gradient of a linear field reads tr(B)/2 of its
@@ -138,6 +149,8 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
         cz[i] = ccz
         gcx[i] = gcxi
         gcz[i] = gczi
+        gtx[i] = gtxi
+        gtz[i] = gtzi
         divr[i] = dv
         wall_s[i] = wall_d
         if not flow:
@@ -213,7 +226,7 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                h, dp, periodic, lx, gx, gz, c0, gamma, delta, alpha, visc_explicit,
                morris, beta_max, ph_rho0, mu, muw, binv,
                sxx, sxz, szx, szz, cx, cz, ax, az, drho, prior, pax, paz,
-               shift_sums, gcx, gcz, divr):
+               shift_sums, gcx, gcz, divr, tensile_r, gtx, gtz):
     """Pass B (see module docstring). Writes ``ax, az, drho`` of fluid rows; with
     ``prior`` the acceleration ``(pax, paz)`` is added (the viscous acceleration frozen
     over an advection step of `sph.integrate`'s dual time stepping), and with
@@ -266,6 +279,8 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
         dri = 0.0
         gcxi = 0.0
         gczi = 0.0
+        gtxi = 0.0
+        gtzi = 0.0
         dvi = 0.0
         for k in range(nn[i]):
             j = nbr[i, k]
@@ -274,7 +289,8 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
             r2 = dx * dx + dz * dz
             if r2 >= r2max:
                 continue
-            f = wendland_f(math.sqrt(r2), h)
+            rij = math.sqrt(r2)
+            f = wendland_f(rij, h)
             gwx = f * dx
             gwz = f * dz
             uij = ui - u[j]
@@ -316,6 +332,10 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                 gcxi += vj * gwx
                 gczi += vj * gwz
                 dvi -= vj * f * r2
+                if tensile_r > 0.0:
+                    tw = vj * tensile_weight(rij, h, dp, tensile_r)
+                    gtxi += tw * gwx
+                    gtzi += tw * gwz
             if alpha > 0.0:
                 vr = uij * dx + wij * dz
                 if vr < 0.0:
@@ -337,3 +357,5 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
             gcx[i] = gcxi
             gcz[i] = gczi
             divr[i] = dvi
+            gtx[i] = gtxi
+            gtz[i] = gtzi

@@ -150,7 +150,8 @@ def predictor(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, 
 @kernel(parallel=True)
 def corrector(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, rho_n,
               dt, ph_rho0, c0, gamma, rho_min, rho_max, periodic, xlo, lx,
-              shift_on, coef, tfs, clamp, h, dp, gcx, gcz, divr, outflow_x, shx, shz):
+              shift_on, coef, tfs, clamp, h, dp, gcx, gcz, divr, outflow_x, shx, shz,
+              tangential, gtx, gtz):
     """Complete the step from the ``n`` level; returns how many particles left."""
     n_out = 0
     for i in prange(n):
@@ -164,8 +165,8 @@ def corrector(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, 
         sz = 0.0
         if shift_on:
             speed = math.sqrt(un * un + wn * wn)
-            sx, sz = shift_displacement(gcx[i], gcz[i], divr[i], speed, dt, h, dp,
-                                        coef, tfs, clamp)
+            sx, sz = shift_displacement(gcx[i], gcz[i], gtx[i], gtz[i], divr[i], speed,
+                                        dt, h, dp, coef, tfs, clamp, tangential)
         shx[i] = sx
         shz[i] = sz
         xi = x0[i] + 0.5 * dt * (u0[i] + un) + sx
@@ -187,7 +188,7 @@ def corrector(n, kind, phase, x, z, u, w, rho, p, ax, az, drho, x0, z0, u0, w0, 
 
 @kernel(parallel=True)
 def shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, h, periodic, lx, divr, tfs,
-                  out):
+                  out, ramp):
     """Density change of a shift treated as a displacement in the continuity equation,
     ``rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (walls do not shift)."""
     r2max = 4.0 * h * h
@@ -214,8 +215,11 @@ def shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, h, periodic, lx, div
                 ddz = sz[i]
             acc += vol[j] * f * (ddx * dx + ddz * dz)
         # free-surface particles (kernel truncated, not shifted themselves) keep their
-        # density, as their shift does: the same switch and ramp as the shift
-        out[i] = rho[i] * acc * min(max((divr[i] - tfs) / (2.0 - tfs), 0.0), 1.0)
+        # density, as their shift does: the same switch (and, with ramp, the same ramp)
+        if ramp:
+            out[i] = rho[i] * acc * min(max((divr[i] - tfs) / (2.0 - tfs), 0.0), 1.0)
+        else:
+            out[i] = rho[i] * acc if divr[i] >= tfs else 0.0
 
 
 @kernel(parallel=True)
@@ -312,6 +316,9 @@ class Stepper:
             raise ValueError(f"unknown viscous operator {num.viscous_operator!r}")
         self.morris = num.viscous_operator == "hybrid"
         self.fluid_rows = self.visc.needs_gradient or num.shifting.enabled
+        # delta-plus shifting's tensile weight R (0: the plain grad C of Lind's scheme)
+        sh = num.shifting
+        self.tensile_r = sh.tensile_r if sh.enabled and sh.scheme == "delta-plus" else 0.0
         # lattice normalisation range (sph.equations); 1 = off
         self.bn_lo, self.bn_hi = (0.97, 1.03) if num.lattice_normalisation else (1.0, 1.0)
         if num.integrator not in ("symplectic", "pec"):
@@ -435,7 +442,8 @@ class Stepper:
              ph.tau_y, ph.k, ph.n, ph.mu_reg,
              pa.txx, pa.txz, pa.tzz, pa.gdot, pa.mu, pa.cx, pa.cz,
              pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
-             pa.binv, pa.muw, self.bn_lo, self.bn_hi, fluid_rows, flow)
+             pa.binv, pa.muw, self.bn_lo, self.bn_hi, fluid_rows, flow,
+             self.tensile_r, pa.gtx, pa.gtz)
         if self.morris and fluid_rows:
             call("transpose_viscosity", n, pa.x, pa.z, pa.kind, pa.mu, nl.nbr, nl.nn,
                  self.h, g.periodic, g.lx, pa.mut, pa.qxx, pa.qxz, pa.qzx, pa.qzz)
@@ -454,7 +462,8 @@ class Stepper:
              num.density_diffusion, num.artificial_viscosity,
              visc_explicit, self.morris, num.wall_beta_max, ph.rho0,
              pa.mu, pa.muw, pa.binv, *s, pa.cx, pa.cz, pa.ax, pa.az, pa.drho,
-             prior, pa.avx, pa.avz, shift_sums, pa.gcx, pa.gcz, pa.divr)
+             prior, pa.avx, pa.avz, shift_sums, pa.gcx, pa.gcz, pa.divr, self.tensile_r,
+             pa.gtx, pa.gtz)
         self._stats = self._dt_stats(n)
 
     def evaluate(self) -> None:
@@ -741,7 +750,14 @@ class Stepper:
                           pa.rho_n, dt, ph.rho0, num.c0, num.gamma, num.rho_min,
                           num.rho_max, d.periodic_x, d.xmin, d.lx, shift,
                           s.coefficient, s.surface_threshold, s.clamp, self.h, num.dp,
-                          pa.gcx, pa.gcz, pa.divr, d.outflow_x, pa.sx, pa.sz) or 0
+                          pa.gcx, pa.gcz, pa.divr, d.outflow_x, pa.sx, pa.sz,
+                          self.tensile_r > 0.0, *self._shift_sums()) or 0
+
+    def _shift_sums(self):
+        """The sums the shift follows: the tensile-weighted ones of ``delta-plus``, else
+        the plain ``grad C``."""
+        pa = self._state
+        return (pa.gtx, pa.gtz) if self.tensile_r > 0.0 else (pa.gcx, pa.gcz)
 
     def _dual_finish(self, dt: float, vu, vw) -> int:
         """`dual_finish`: the viscous step's velocity and the trapezoid's position share;
@@ -767,7 +783,7 @@ class Stepper:
         n, nl, g = self.nl.n_active, self.nl, self.grid
         self._call("shift_density", n, pa.x, pa.z, pa.kind, pa.vol, pa.rho, pa.sx, pa.sz,
                    nl.nbr, nl.nn, self.h, g.periodic, g.lx, pa.divr, s.surface_threshold,
-                   pa.drho_shift)
+                   pa.drho_shift, self.tensile_r == 0.0)
         self._call("apply_shift_density", n, pa.kind, pa.rho, pa.drho_shift, pa.p,
                    pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
 

@@ -66,6 +66,9 @@ CASES = {
                         advection_step_max=2.0),
     "flume-explicit-stress": flume(3, viscosity="explicit", viscous_operator="stress",
                                    time_stepping="acoustic"),
+    # delta-plus shifting: the tensile-weighted sums of both passes, the tangential shift
+    "flume-dual-delta-plus": flume(2, shifting={"scheme": "delta-plus"}, time_stepping="dual",
+                                   advection_step_max=2.0),
     "flume-dual-explicit": flume(2, viscosity="explicit", time_stepping="dual",
                                  advection_step_max=2.0),
     "flume-pec-inviscid": flume(3, viscosity="none", artificial_viscosity=0.1,

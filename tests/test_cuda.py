@@ -106,7 +106,7 @@ def test_run_json_records_the_same_on_cuda(simulated):
 @needs_numba_cuda
 def test_simulated_kernels_agree_other_options(tmp_path):
     cases = ("flume-explicit-stress", "flume-dual-explicit", "flume-pec-inviscid",
-             "channel")
+             "flume-dual-delta-plus", "channel")
     res, _ = _simulate(tmp_path, *cases, "resume-guard")
     for c in cases:
         _check_agreement(res[c])

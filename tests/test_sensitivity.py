@@ -258,7 +258,9 @@ def _run_file(r, base=BASE, **time):
                            cfl=float(r.cfl), viscosity=r.viscosity,
                            density_diffusion=float(r.density_diffusion),
                            time_stepping=r.time_stepping)
-    cfg["numerics"]["shifting"] = {"enabled": r.shifting == "on"}
+    cfg["numerics"]["shifting"] = {"enabled": r.shifting != "off"}
+    if r.shifting == "delta-plus":     # the tests' third value (the plans': on, off)
+        cfg["numerics"]["shifting"]["scheme"] = "delta-plus"
     cfg["phases"][0]["mu_reg"] = float(r.mu_reg)
     cfg["time"].update(time)
     return cfg
@@ -310,15 +312,22 @@ def _min_pair(run_dir, dp):
 
 def test_tensile_pairing_with_and_without_shifting(tmp_path):
     # failure mode: tensile pairing (validation.md section 6.1: a pair closer than 0.5 dp).
-    # Measured 2026-12-13 in the campaign's scene at dp = 8 mm over 0.4 s: with shifting
-    # the closest pair reaches 0.05 dp (0.04 by 0.8 s; consistent shifting and a smaller
-    # clamp do not help), without it 0.32 dp: both flagged. The collapse at the gate
-    # does it: the same material at rest in a tank keeps its lattice (1.0 dp).
+    # Measured 2026-12-13 in the campaign's scene at dp = 8 mm over 0.4 s: with (lind)
+    # shifting the closest pair reaches 0.05 dp (0.04 by 0.8 s; consistent shifting and a
+    # smaller clamp do not help), without it 0.32 dp: both flagged; the close pairs sit
+    # at negative pressure (median -50 to -250 Pa, 2026-12-17). The collapse at the gate
+    # does it: the same material at rest in a tank keeps its lattice (1.0 dp). The
+    # delta-plus scheme's close-pair weight keeps every pair apart: 0.502 dp here, none
+    # below 0.5 dp (2026-12-17; 0.58 dp at dp = 4 mm over 0.8 s, where lind reaches
+    # 0.038 dp with 8 % of the particles clumped): the bound 0.45 dp leaves 10 % to a
+    # change of round-off and is 8 x lind's.
     on = _flume(tmp_path, "on", 0.4, shifting="on")
     assert on["status"] == "completed" and _min_pair(tmp_path / "on", 0.008) < 0.1
     off = _flume(tmp_path, "off", 0.4, shifting="off")
     assert off["status"] == "completed"
     assert 0.2 < _min_pair(tmp_path / "off", 0.008) < TENSILE_DP
+    dplus = _flume(tmp_path, "dplus", 0.4, shifting="delta-plus")
+    assert dplus["status"] == "completed" and _min_pair(tmp_path / "dplus", 0.008) > 0.45
     from sph.config import validate
     from sph.simulation import run_simulation
     tank = validate({"scene": {"type": "still_tank", "width": 0.2, "depth": 0.1},

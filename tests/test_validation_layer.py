@@ -31,10 +31,12 @@ LENGTH_DP = 12  # periodic length in dp: uniform along x, only > 3 neighbour cel
 def make_layer(depth: float, nz: int, slope_deg: float, mu_reg: float, c0: float,
                shifting: bool = True, consistent: bool = False,
                viscosity: str = "implicit",
-               time_stepping: str = "acoustic") -> tuple[Stepper, float]:
+               time_stepping: str = "acoustic",
+               shifting_scheme: str = "lind") -> tuple[Stepper, float]:
     dp = depth / nz
     num = Numerics(dp=dp, c0=c0, slope_deg=slope_deg, viscosity=viscosity,
-                   shifting=Shifting(enabled=shifting, consistent=consistent),
+                   shifting=Shifting(enabled=shifting, consistent=consistent,
+                                     scheme=shifting_scheme),
                    time_stepping=time_stepping)
     phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, mu_reg)])
     scene = build_scene({"type": "layer", "length": LENGTH_DP * dp, "depth": depth},
@@ -166,14 +168,16 @@ def test_film_40_layers(scheme):
     check_film_plug_thickness(st, dp, 0.05)
 
 
-def _film_surface_window(consistent: bool, scheme: str = "acoustic"):
+def _film_surface_window(consistent: bool, scheme: str = "acoustic",
+                         shifting_scheme: str = "lind"):
     st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True,
-                        consistent=consistent, time_stepping=scheme)
+                        consistent=consistent, time_stepping=scheme,
+                        shifting_scheme=shifting_scheme)
     run_to(st, F_T_END)
     z0, u0 = surface_height(st, dp), surface_speed(st)
     run_to(st, 2.0 * F_T_END)
     dz, u1 = surface_height(st, dp) - z0, surface_speed(st)
-    print(f"shifting on (consistent={consistent}): free-surface height change "
+    print(f"shifting {shifting_scheme} (consistent={consistent}): free-surface height change "
           f"{dz / dp:+.4f} dp, surface speed {u0:.5f} -> {u1:.5f} m/s between "
           f"t = {F_T_END} and {2 * F_T_END} s")
     return dz / dp, u0, u1
@@ -192,6 +196,23 @@ def test_film_free_surface_steady_with_consistent_shifting(scheme):
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.02
     assert abs(u1 / u0 - 1.0) < 0.005
+    assert abs(u1 / exact_us - 1.0) < 0.05
+
+
+def test_film_free_surface_steady_with_consistent_delta_plus_shifting(scheme):
+    # The clumping-free scheme (sph/shifting.py, README 'Tensile clumping') with the shift
+    # counted in the continuity equation, on its step switch (no ramp: the shift has
+    # none): measured 2026-12-17 between 1.2 and 2.4 s, +0.0068 dp and +0.58 % surface
+    # speed (acoustic), -0.0001 dp and -0.35 % (dual). Tolerances: the issue's 0.01 dp of
+    # height; 1 % of surface speed (the lind-consistent test's 0.5 % is not met under the
+    # acoustic scheme: the drift is not the height's, 0.01 dp is 0.2 % of u_s ~ h^4, and
+    # 1 % still fails the plain schemes' +2.7 % and +5.6 %); 5 % of the capped exact
+    # speed as above.
+    dz, u0, u1 = _film_surface_window(consistent=True, scheme=scheme,
+                                      shifting_scheme="delta-plus")
+    exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
+    assert abs(dz) < 0.01
+    assert abs(u1 / u0 - 1.0) < 0.01
     assert abs(u1 / exact_us - 1.0) < 0.05
 
 
