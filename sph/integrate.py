@@ -318,6 +318,10 @@ class Stepper:
         self.fluid_rows = self.visc.needs_gradient or num.shifting.enabled
         # delta-plus shifting's tensile weight R (0: the plain grad C of Lind's scheme)
         sh = num.shifting
+        if sh.scheme not in ("lind", "delta-plus") or (sh.scheme == "delta-plus"
+                                                       and not sh.tensile_r > 0.0):
+            raise ValueError(f"shifting scheme {sh.scheme!r} with tensile_r {sh.tensile_r}: "
+                             "lind, or delta-plus with tensile_r > 0")
         self.tensile_r = sh.tensile_r if sh.enabled and sh.scheme == "delta-plus" else 0.0
         # lattice normalisation range (sph.equations); 1 = off
         self.bn_lo, self.bn_hi = (0.97, 1.03) if num.lattice_normalisation else (1.0, 1.0)

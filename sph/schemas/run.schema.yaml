@@ -95,7 +95,7 @@ properties:
           consistent: {type: boolean, default: false, description: "count each shift in the continuity equation: density follows the particles and a flowing free surface no longer swells, at the cost of one more pass and, in violent flows, a smaller density-rate time step"}
           clamp: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.1, description: "largest shift per step and component, in dp"}
           scheme: {enum: [lind, delta-plus], default: lind, description: "lind: the reference's, dr = A h |v| dt grad C scaled down near the free surface; delta-plus: the same magnitude along the close-pair-weighted sum of Sun et al. (2017), its normal part removed near the free surface (sph/shifting.py)"}
-          tensile_r: {type: number, minimum: 0, maximum: 10, default: 0.2, description: "scheme delta-plus: R of the close-pair weight 1 + R (W(r)/W(dp))^4 (Sun et al. 2017: 0.2)"}
+          tensile_r: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.2, description: "scheme delta-plus: R of the close-pair weight 1 + R (W(r)/W(dp))^4 (Sun et al. 2017: 0.2; above 0: the plain sum is scheme lind's)"}
       wall_beta_max: {type: number, minimum: 1, default: 2.0, description: "cap of the wall mirror factor beta = 1 + d_b/d_i (2: the reference ghost v_b = -v_i wherever the distance ratio exceeds it)"}
       neighbour_skin: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "Verlet skin, in h"}
       kappa: {type: number, exclusiveMinimum: 0, default: 0.001, description: "density-rate factor of eq. A.1"}
