@@ -6,7 +6,8 @@ Pass A, `gradient_pass`
     own phase (`sph.rheology`) and ``tau_i = mu_eff gdot``; the shifting sums
     (`sph.shifting`); the wall vector ``c_i``; the distance to the nearest wall surface
     and the wall ghosts' viscosity ``mu(|v_i - v_w| / d_i)`` there (``muw``).
-    wall rows: the extrapolated wall pressure (`sph.walls`).
+    wall rows: the extrapolated wall pressure, floored at zero unless
+    ``numerics.wall_pressure`` is ``extrapolated`` (`sph.walls`).
 Pass B, `force_pass`
     fluid rows only: acceleration and density rate,
 
@@ -50,7 +51,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
                   ph_tau_y, ph_k, ph_n, ph_mu_reg,
                   txx, txz, tzz, gdot, mu, cx, cz, gcx, gcz, divr, wall_s,
                   qxx, qxz, qzx, qzz, binv, muw, bn_lo, bn_hi, fluid_rows, flow,
-                  tensile_r, gtx, gtz):
+                  tensile_r, gtx, gtz, wall_clip):
     """Pass A (see module docstring). Writes the arrays after ``ph_mu_reg``;
     ``q = G^T`` (scaled to the transpose part of the stress by `transpose_viscosity`). With
     ``flow`` false the fluid rows keep their viscosities and stresses (``gdot, mu, tau,
@@ -59,7 +60,8 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
     ``tensile_r`` > 0 the tensile-weighted shifting sums ``gtx, gtz`` are computed too
     (`sph.shifting`, scheme ``delta-plus``). With
     ``fluid_rows`` false only the wall rows are computed (inviscid runs without
-    shifting need nothing else from this pass)."""
+    shifting need nothing else from this pass). With ``wall_clip`` a wall pressure below
+    zero is raised to zero (`sph.walls`, ``numerics.wall_pressure: clipped``)."""
     r2max = 4.0 * h * h
     vb = dp * dp
     for i in prange(n_active):
@@ -79,7 +81,10 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
                 wij = wendland_w(math.sqrt(r2), h)
                 sw += wij
                 sp += (p[j] + rho[j] * (gx * dx + gz * dz)) * wij
-            p[i] = sp / sw if sw > 0.0 else 0.0
+            pb = sp / sw if sw > 0.0 else 0.0
+            if wall_clip and pb < 0.0:
+                pb = 0.0
+            p[i] = pb
             binv[i] = 1.0
             continue
         if kind[i] != KIND_FLUID or not fluid_rows:

@@ -447,7 +447,7 @@ class Stepper:
              pa.txx, pa.txz, pa.tzz, pa.gdot, pa.mu, pa.cx, pa.cz,
              pa.gcx, pa.gcz, pa.divr, pa.wall_s, pa.qxx, pa.qxz, pa.qzx, pa.qzz,
              pa.binv, pa.muw, self.bn_lo, self.bn_hi, fluid_rows, flow,
-             self.tensile_r, pa.gtx, pa.gtz)
+             self.tensile_r, pa.gtx, pa.gtz, num.wall_pressure == "clipped")
         if self.morris and fluid_rows:
             call("transpose_viscosity", n, pa.x, pa.z, pa.kind, pa.mu, nl.nbr, nl.nn,
                  self.h, g.periodic, g.lx, pa.mut, pa.qxx, pa.qxz, pa.qzx, pa.qzz)

@@ -51,6 +51,7 @@ class Numerics:
     integrator: str = "symplectic"
     shifting: Shifting = Shifting()
     wall_beta_max: float = 2.0
+    wall_pressure: str = "clipped"
     neighbour_skin: float = 0.2
     kappa: float = 1e-3
     dt_min: float = 1e-9

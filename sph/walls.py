@@ -19,6 +19,18 @@ unit normal ``n_b`` and its depth ``d_b`` behind the surface.
   from its fluid neighbours with the hydrostatic correction of Adami, Hu & Adams (2012),
   ``p_b = [sum_f p_f W_bf + g . sum_f rho_f (r_b - r_f) W_bf] / sum_f W_bf`` (walls are
   fixed, so their acceleration is zero), and a volume ``V_b = dp^2``.
+* **No suction** (``numerics.wall_pressure: clipped``, the default): that pressure is
+  floored at zero. Beside a free surface the hydrostatic term extrapolates the fluid's
+  pressure to wall particles that have no fluid in front of them (up to ``2h`` above the
+  contact line or behind a wall the fluid drains from), which then read ``-rho g 2h`` and
+  pull the fluid into the wall; the fluid's own tensile pressure (weakly compressible
+  rarefaction, ``-c0^2 d rho``) adds to it. At ``h/dp = 2.8`` this put a particle at the
+  draining reservoir's back wall through it (``particle through a wall``, sensitivity
+  scene at c0 = 10 m/s: wall pressures down to -616 Pa, a pull of 16 m/s2 against
+  gravity's 2.7 m/s2 away from the wall). The study's own walls could not pull: its
+  DualSPHysics DBC floors the wall particles' density at ``rho0``, i.e. their pressure at
+  zero, "to prevent absorption of fluid particles by boundaries"
+  (reference-implementation.md, section 5). ``extrapolated`` keeps Adami's value.
 """
 from ._jit import formula
 

@@ -289,3 +289,33 @@ def test_resume_sets_foreign_or_corrupt_checkpoints_aside(tmp_path, caplog, monk
     monkeypatch.setattr(Path, "rename", read_only)
     with pytest.raises(ResumeError, match="cannot be set aside"):
         run_simulation(cfg, out, progress="none", resume=True)
+
+
+@pytest.mark.slow
+def test_study_kernel_size_runs_the_coarse_dambreak(tmp_path):
+    # issue 17 item 2: at the study's h/dp = 2.8 the coarse dam break (dp = 4 mm, its own
+    # c0: auto) runs 2 s with walls that cannot pull (sph/walls.py; 556 steps, 91 s on 2
+    # threads, 2026-12-18). The sensitivity scene's h/dp = 2.8 pin is in
+    # tests/test_sensitivity.py (dp = 8 mm) and below (dp = 4 mm).
+    from sph.config import load, merge
+    cfg = load(Path(__file__).resolve().parents[1] / "config" / "flume" / "dambreak.yaml")
+    cfg = validate(merge(cfg, {"numerics": {"h_over_dp": 2.8},
+                               "time": {"t_end": 2.0, "output_interval": 0.5}}))
+    cfg["time"].pop("stop_at_front_x")
+    rec = run_simulation(cfg, tmp_path / "db", progress="none", threads=2)
+    assert rec["status"] == "completed", rec.get("failure")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scheme_", ["acoustic", "dual"])
+def test_study_kernel_size_runs_the_sensitivity_scene_at_4_mm(tmp_path, scheme_):
+    # the sensitivity scene (c0 = 10 m/s) at h/dp = 2.8, dp = 4 mm, 0.8 s: with the
+    # extrapolated wall pressure "particle through a wall" at 0.22 s (both schemes), with
+    # the clipped one completed (3 846 acoustic / 198 dual steps, 2026-12-18)
+    import yaml
+    base = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "sensitivity"
+                           / "base.yaml").read_text())
+    base["numerics"].update(dp=0.004, h_over_dp=2.8, c0=10.0, time_stepping=scheme_)
+    base["time"] = {"t_end": 0.8, "output_interval": 0.1}
+    rec = run_simulation(validate(base), tmp_path / "s", progress="none", threads=2)
+    assert rec["status"] == "completed", rec.get("failure")

@@ -261,6 +261,8 @@ def _run_file(r, base=BASE, **time):
     cfg["numerics"]["shifting"] = {"enabled": r.shifting != "off"}
     if r.shifting == "delta-plus":     # the tests' third value (the plans': on, off)
         cfg["numerics"]["shifting"]["scheme"] = "delta-plus"
+    if "wall_pressure" in r:           # the tests' wall pin (the plans keep the default)
+        cfg["numerics"]["wall_pressure"] = r.wall_pressure
     cfg["phases"][0]["mu_reg"] = float(r.mu_reg)
     cfg["time"].update(time)
     return cfg
@@ -279,28 +281,33 @@ def _flume(tmp_path, name, t_end, **row):
 
 
 # One known-unstable and one known-stable setting per guarded failure mode (measured
-# 2026-12-13 in the campaign's scene at dp = 8 mm):
-# * too small a speed of sound (Mach ~ 1 in the dam break): c0 = 1 m/s tripped "density
-#   out of range" at 0.53 s (0.1 s at dp = 4 mm); c0 = 10 m/s completes;
-# * a kernel too wide for the wall layers: h/dp = 2.8 (the study's) stopped with
-#   "particle through a wall" at 0.44 s (0.22 s at dp = 4 mm); h/dp = 1.3 completes.
-# Both time-stepping schemes; at c0 = 1 m/s the dual scheme's sub-steps go first by the
-# density-rate bound of eq. A.1 ("time step collapse" at 0.105 s, 2026-12-17), before a
-# density leaves its range. The dual scheme's own parameters, the acoustic sub-step's
+# in the campaign's scene at dp = 8 mm):
+# * too small a speed of sound (Mach ~ 1 in the dam break): c0 = 1 m/s trips "density
+#   out of range" at 0.11 s on both schemes (the reservoir's top corner particle at the
+#   back wall, which the wall no longer holds, rarefies below 500 kg/m3; with the walls'
+#   pull, before 2026-12-18: 0.53 s acoustic, "time step collapse" at 0.105 s dual);
+#   c0 = 10 m/s completes;
+# * walls that pull: at the study's h/dp = 2.8 Adami's extrapolated wall pressure goes
+#   negative beside the draining reservoir's free surface (down to -616 Pa) and pulls a
+#   particle through the back wall, "particle through a wall" at 0.44 s acoustic, 0.41 s
+#   dual (0.22 s at dp = 4 mm); the same pressure floored at zero (`wall_pressure:
+#   clipped`, the default, sph/walls.py) completes 0.8 s at dp = 8 and 4 mm on both
+#   schemes (2026-12-18).
+# Both time-stepping schemes. The dual scheme's own parameters, the acoustic sub-step's
 # CFL up to 1 and advection_cfl up to 1, tripped no guard in this scene: its failures
 # are of accuracy, which the cost-error chart shows.
-@pytest.mark.parametrize("key, unstable, stable, guards, t_end", [
-    ("c0", 1.0, 10.0, {"acoustic": "density out of range", "dual": "time step collapse"},
+@pytest.mark.parametrize("key, unstable, stable, fixed, guards, t_end", [
+    ("c0", 1.0, 10.0, {}, {"acoustic": "density out of range", "dual": "density out of range"},
      0.7),
-    ("h_over_dp", 2.8, 1.3, {"acoustic": "particle through a wall",
-                             "dual": "particle through a wall"}, 0.6),
+    ("wall_pressure", "extrapolated", "clipped", {"h_over_dp": 2.8},
+     {"acoustic": "particle through a wall", "dual": "particle through a wall"}, 0.6),
 ])
-def test_guarded_failure_mode_boundary(tmp_path, key, unstable, stable, guards, t_end,
+def test_guarded_failure_mode_boundary(tmp_path, key, unstable, stable, fixed, guards, t_end,
                                        scheme):
-    bad = _flume(tmp_path, "bad", t_end, time_stepping=scheme, **{key: unstable})
+    bad = _flume(tmp_path, "bad", t_end, time_stepping=scheme, **fixed, **{key: unstable})
     assert bad["status"] == "failed"
     assert bad["failure"]["guard"] == guards[scheme]
-    good = _flume(tmp_path, "good", t_end, time_stepping=scheme, **{key: stable})
+    good = _flume(tmp_path, "good", t_end, time_stepping=scheme, **fixed, **{key: stable})
     assert good["status"] == "completed"
 
 
@@ -312,22 +319,21 @@ def _min_pair(run_dir, dp):
 
 def test_tensile_pairing_with_and_without_shifting(tmp_path):
     # failure mode: tensile pairing (validation.md section 6.1: a pair closer than 0.5 dp).
-    # Measured 2026-12-13 in the campaign's scene at dp = 8 mm over 0.4 s: with (lind)
-    # shifting the closest pair reaches 0.05 dp (0.04 by 0.8 s; consistent shifting and a
-    # smaller clamp do not help), without it 0.32 dp: both flagged; the close pairs sit
-    # at negative pressure (median -50 to -250 Pa, 2026-12-17). The collapse at the gate
-    # does it: the same material at rest in a tank keeps its lattice (1.0 dp). The
-    # delta-plus scheme's close-pair weight keeps every pair apart: 0.502 dp here, none
-    # below 0.5 dp (2026-12-17; 0.58 dp at dp = 4 mm over 0.8 s, where lind reaches
-    # 0.038 dp with 8 % of the particles clumped): the bound 0.45 dp leaves 10 % to a
-    # change of round-off and is 8 x lind's.
+    # Measured 2026-12-18 in the campaign's scene at dp = 8 mm over 0.4 s (acoustic, walls
+    # `clipped`): with (lind) shifting the closest pair reaches 0.18 dp (20 pairs below
+    # 0.5 dp at 0.4 s, at negative pressure), without it 0.38 dp, with delta-plus 0.41 dp
+    # (two particles at the draining reservoir's back wall, at -90 Pa): all flagged. (With
+    # the walls' pull, before 2026-12-18: 0.053, 0.32 and 0.50 dp.) The collapse at the
+    # gate does it: the same material at rest in a tank keeps its lattice (1.0 dp). The
+    # bounds leave about 10 % to a change of round-off.
     on = _flume(tmp_path, "on", 0.4, shifting="on")
-    assert on["status"] == "completed" and _min_pair(tmp_path / "on", 0.008) < 0.1
+    assert on["status"] == "completed" and _min_pair(tmp_path / "on", 0.008) < 0.22
     off = _flume(tmp_path, "off", 0.4, shifting="off")
     assert off["status"] == "completed"
-    assert 0.2 < _min_pair(tmp_path / "off", 0.008) < TENSILE_DP
+    assert 0.3 < _min_pair(tmp_path / "off", 0.008) < TENSILE_DP
     dplus = _flume(tmp_path, "dplus", 0.4, shifting="delta-plus")
-    assert dplus["status"] == "completed" and _min_pair(tmp_path / "dplus", 0.008) > 0.45
+    assert dplus["status"] == "completed"
+    assert 0.37 < _min_pair(tmp_path / "dplus", 0.008) < TENSILE_DP
     from sph.config import validate
     from sph.simulation import run_simulation
     tank = validate({"scene": {"type": "still_tank", "width": 0.2, "depth": 0.1},

@@ -107,3 +107,34 @@ def test_tank_density_drift(tank):
     rate = (rho2 - rho1) / RHO / (T_END - T_SETTLE)
     print(f"mean density drift {rate:+.2e} per second between t = {T_SETTLE} and {T_END} s")
     assert abs(rate) < 1e-3
+
+
+def test_wall_pressure_never_pulls_beside_a_free_surface():
+    # sph.walls "No suction": Adami's hydrostatic extrapolation gives the side-wall
+    # particles above the free surface (up to 2h of them reach fluid) -rho g (z_b - z_f),
+    # i.e. a pull on the fluid at the contact line (at h/dp = 2.8 it put a particle through
+    # the sensitivity scene's back wall). `clipped` floors exactly those at zero and leaves
+    # every wall particle whose extrapolated pressure is >= 0 bitwise as it was.
+    phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, MU_REG)])
+    walls = {}
+    for mode in ("extrapolated", "clipped"):
+        num = Numerics(dp=5e-3, c0=C0, h_over_dp=2.8, wall_pressure=mode)
+        scene = build_scene({"type": "still_tank", "width": WIDTH, "depth": DEPTH}, phases,
+                            num)
+        st = Stepper(scene.particles, phases, num, scene.domain)
+        pa = st.pa
+        wall = pa.kind != 0
+        walls[mode] = (pa.p[wall].copy(), pa.z[wall].copy())
+    p_ex, z_w = walls["extrapolated"]
+    p_cl, _ = walls["clipped"]
+    h = 2.8 * 5e-3
+    above = z_w > DEPTH
+    # the extrapolation pulls: beside the free surface down to about -rho g h
+    assert p_ex[above].min() < -0.5 * RHO * G_EARTH * h
+    assert p_cl.min() == 0.0
+    keep = p_ex >= 0.0
+    np.testing.assert_array_equal(p_cl[keep], p_ex[keep])
+    # below the floor (under hydrostatic fluid) nothing is clipped: every floor particle
+    # within reach of the fluid (the deepest layers are not, and read 0) pushes
+    floor = (z_w < 0.0) & (p_ex != 0.0)
+    assert floor.sum() > 100 and np.all(p_ex[floor] > 0.0)
