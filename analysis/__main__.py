@@ -3,6 +3,7 @@
     python -m analysis diagnostics RUN_DIR [RUN_DIR ...]
     python -m analysis campaign RUN_DIR [RUN_DIR ...] -o results/campaign.nc
     python -m analysis summary results/campaign.nc
+    python -m analysis timeline results/coarse/runs/control [--observations TSV]
 
 Exit codes: 0 done, 2 a missing or unreadable input (the message names it), 3 an
 internal error: one line naming it and the log file with its traceback
@@ -87,6 +88,24 @@ def cmd_summary(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_timeline(args: argparse.Namespace) -> int:
+    from sph.calibrate import CalibrationError
+
+    from .timeline import read_timeline
+    src = Path(args.run_dir) / "diagnostics.nc"
+    if not src.exists():
+        print(f"error: {src} does not exist (run `python -m analysis diagnostics` first)",
+              file=sys.stderr)
+        return 2
+    try:
+        df = read_timeline(src, args.observations)
+    except CalibrationError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    print(df.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m analysis",
@@ -118,6 +137,13 @@ def main(argv: list[str] | None = None) -> int:
             s.add_argument("--control", default=None,
                            help="run id of the control (default: the run with h_b = 0)")
             s.set_defaults(func=cmd_campaign)
+    s = sub.add_parser("timeline", help="the control's front against the study's timeline",
+                       description="Print the run's combined front on the segment clock at "
+                       "each control_front observation of the table (analysis/timeline.py)")
+    s.add_argument("run_dir", metavar="RUN_DIR", help="a run folder with diagnostics.nc")
+    s.add_argument("--observations", default="config/observations.tsv", metavar="TSV",
+                   help="the observations table (default config/observations.tsv)")
+    s.set_defaults(func=cmd_timeline)
     s = sub.add_parser("summary", help="print a campaign's table of numbers and regimes")
     s.add_argument("campaign")
     s.set_defaults(func=cmd_summary)
@@ -136,7 +162,8 @@ def main(argv: list[str] | None = None) -> int:
 
     # the traceback of an internal error goes beside the outputs
     log_dir = (Path(args.output).parent if getattr(args, "output", None)
-               else Path(args.run_dirs[0]) if getattr(args, "run_dirs", None) else None)
+               else Path(args.run_dirs[0]) if getattr(args, "run_dirs", None)
+               else Path(args.run_dir) if getattr(args, "run_dir", None) else None)
     return guarded(f"python -m analysis {args.command}", command, argv, log_dir=log_dir,
                    debug=args.debug)
 

@@ -67,6 +67,33 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_calibrate(args) -> int:
+    from .calibrate import CalibrationError, CalibrationRunFailed, calibrate
+    from .config import ConfigError, load
+    if _bad_numbers("sph calibrate", args):
+        return EXIT_BAD_CONFIG
+    try:
+        cfg = load(args.run_file)
+        rec = calibrate(cfg, args.output, args.observations, threads=args.threads,
+                        verify=not args.no_verify, progress=args.progress)
+    except (ConfigError, CalibrationError) as exc:
+        print(f"sph calibrate: {exc}", file=sys.stderr)
+        return EXIT_FAILED_RUN if isinstance(exc, CalibrationRunFailed) else EXIT_BAD_CONFIG
+    obs = rec["observation"]
+    print(f"sph calibrate: x_gate = {rec['x_gate']:.6g} m (trial from {rec['x_gate_trial']:.6g} m:"
+          f" travel {rec['travel_at_target_m']:.4f} m from the gate at t = {obs['t_s']:g} s,"
+          f" front {rec['front_speed_at_target_m_per_s']:.3f} m/s there, so the lattice"
+          f" rounding is worth {rec['rounding_uncertainty_s']:.3f} s)")
+    if "verified_arrival_s" in rec:
+        ok = "inside" if rec["verified_within_tolerance"] else "OUTSIDE"
+        print(f"sph calibrate: verified: the front reaches x = {obs['x_m']:g} m at "
+              f"{rec['verified_arrival_s']:.4g} s ({ok} {obs['t_s']:g} +- "
+              f"{obs['t_tolerance_s']:g} s)")
+    print(f"sph calibrate: record in {Path(args.output) / 'calibration.json'}; set "
+          "scene.x_gate (config/config.yaml: flume.x_gate) to use it")
+    return 0
+
+
 def _cmd_bench(args) -> int:
     import numba
 
@@ -226,6 +253,29 @@ def build_parser() -> argparse.ArgumentParser:
                    help="downstream-*: the repository's config/ folder (default: next "
                    "to the installed package)")
     b.set_defaults(func=_cmd_bench)
+
+    k = sub.add_parser("calibrate", help="calibrate the flume's x_gate against the study's "
+                       "dam-break arrival",
+                       description="Calibrate scene.x_gate of a dam-break run file (flume, "
+                       "bed_depth 0) so that the surge front reaches the observed position "
+                       "at the observed time (config/observations.tsv, row "
+                       "dambreak_arrival: x = -0.083 m at 2.4 s): one trial run from the "
+                       "run file's gate gives the front's travel from the gate, which does "
+                       "not depend on the gate's position (`sph.calibrate`); a second run "
+                       "from the new gate checks the arrival (--no-verify skips it). "
+                       "Writes OUTDIR/calibration.json, OUTDIR/trial/ and OUTDIR/verify/. "
+                       "Exit codes: 0 calibrated, 1 a run went unstable, 2 an invalid run "
+                       "file or observations table.")
+    k.add_argument("run_file", help="the dam-break run file (config/flume/dambreak.yaml)")
+    k.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
+    k.add_argument("--observations", default="config/observations.tsv", metavar="TSV",
+                   help="the observations table (default config/observations.tsv)")
+    k.add_argument("--no-verify", action="store_true",
+                   help="skip the run that checks the arrival from the calibrated gate")
+    k.add_argument("--threads", type=int, default=None, help="numba threads (default: all)")
+    k.add_argument("--progress", choices=["auto", "bar", "log", "none"], default="none",
+                   help="progress display of the runs (default none)")
+    k.set_defaults(func=_cmd_calibrate)
 
     c = sub.add_parser("scene", help="build a run's initial scene and describe or draw it",
                        description="Build the initial particles of a run file without "

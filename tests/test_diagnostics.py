@@ -1,4 +1,6 @@
 """Per-run diagnostics on synthetic frames with known answers (science.md section 4)."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -174,3 +176,27 @@ def test_bad_options_name_the_key():
         DiagnosticOptions(profile_window=(0.2, 0.1))
     with pytest.raises(ValueError, match="thresholds"):
         DiagnosticOptions(thresholds=(0.0,))
+
+
+def test_control_timeline_against_a_known_front(tmp_path, capsys):
+    # a front that starts 83 mm upstream of the bed (t_segment = 0) and moves 25 mm/s:
+    # at 4 s it is at +0.017 m against the study's 0.1025 m, 100 of its 185.5 mm of travel
+    from analysis.__main__ import main
+    from analysis.timeline import control_timeline
+    from sph.calibrate import read_observations
+    ts = np.arange(0.0, 10.01, 0.05)
+    ds = xr.Dataset({"x_front_flow": ("time", -0.083 + 0.025 * ts)},
+                    coords={"time": 2.4 + ts, "t_segment": ("time", ts)})
+    rows = read_observations(Path(__file__).resolve().parents[1] / "config" / "observations.tsv")
+    df = control_timeline(ds, rows)
+    assert list(df["t_s"]) == [2.0, 4.0, 8.0]
+    np.testing.assert_allclose(df["x_run_m"], [-0.033, 0.017, 0.117], atol=1e-12)
+    np.testing.assert_allclose(df["diff_m"], [-0.033, -0.0855, -0.183], atol=1e-12)
+    np.testing.assert_allclose(df["travel_ratio"], [0.05 / 0.083, 0.1 / 0.1855, 0.2 / 0.383])
+    run = tmp_path / "control"
+    run.mkdir()
+    ds.to_netcdf(run / "diagnostics.nc")
+    assert main(["timeline", str(run), "--observations",
+                 str(Path(__file__).resolve().parents[1] / "config" / "observations.tsv")]) == 0
+    assert "travel_ratio" in capsys.readouterr().out
+    assert main(["timeline", str(tmp_path / "missing")]) == 2

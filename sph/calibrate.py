@@ -1,0 +1,167 @@
+"""Calibration of the flume's gate position ``x_gate`` (geometry.md), as a command.
+
+The study's dam-break segment ends when the surge front is 83 mm upstream of the bed,
+about 2.4 s after release; our flume's dimensions are our choice, so ``x_gate`` is chosen
+to reproduce that arrival at the resolution a campaign runs (`sph calibrate`). The
+observation comes from the table ``config/observations.tsv`` (row ``dambreak_arrival``).
+
+Upstream of the bed the dam-break flume is a plain floor (the dam-break run has
+``bed_depth: 0``), so the front's path measured from the gate, ``D(t) = x_f(t) - x_gate``
+(``x_f`` the frontmost surge particle, as ``time.stop_at_front_x`` reads it), does not
+depend on where the gate is; only the lattice does, since ``x_gate`` is rounded to ``dp``.
+One trial run from the run file's own ``x_gate`` therefore gives the gate at which the
+front reaches ``x_target`` at ``t_target``::
+
+    x_gate = x_target - D(t_target),   rounded to the lattice (dp).
+
+The rounding leaves ``dp / 2`` of travel, i.e. ``dp / (2 u_f)`` of arrival time at the
+front's speed ``u_f`` there (reported). The arrival of this decelerating front is also
+chaotic at the particle level (README: a few per cent between runs that differ by
+round-off), which is why ``verify`` reruns the dam break from the new gate and reports
+the arrival it gives.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .io import code_version, write_json
+
+
+class CalibrationError(ValueError):
+    """The run file or the observations table cannot be calibrated (the message says why)."""
+
+
+class CalibrationRunFailed(CalibrationError):
+    """The trial or the verification run went unstable (the message names the guard)."""
+
+
+def read_observations(path: str | Path) -> list[dict]:
+    """Rows of the observations table (tab-separated, ``#`` comments): each a dict with
+    ``quantity``, ``clock``, ``t_s``, ``x_m``, ``t_tolerance_s`` (floats, NaN where
+    empty) and ``source``."""
+    path = Path(path)
+    try:
+        lines = [ln for ln in path.read_text().splitlines() if ln.strip() and
+                 not ln.lstrip().startswith("#")]
+    except OSError as exc:
+        raise CalibrationError(f"cannot read observations {path}: {exc.strerror}") from None
+    rows = list(csv.DictReader(lines, delimiter="\t"))
+    need = {"quantity", "clock", "t_s", "x_m", "t_tolerance_s", "source"}
+    if not rows or not need <= set(rows[0]):
+        raise CalibrationError(f"observations {path}: columns must include "
+                               f"{', '.join(sorted(need))}")
+    out = []
+    for r in rows:
+        if r["clock"] not in ("gate", "segment"):
+            raise CalibrationError(f"observations {path}: clock {r['clock']!r} of "
+                                   f"{r['quantity']}: allowed gate, segment")
+        out.append({**r, **{k: float(r[k]) if (r[k] or "").strip() else math.nan
+                            for k in ("t_s", "x_m", "t_tolerance_s")}})
+    return out
+
+
+def arrival_observation(rows: list[dict]) -> dict:
+    """The ``dambreak_arrival`` row (gate clock) of `read_observations`'s table."""
+    hits = [r for r in rows if r["quantity"] == "dambreak_arrival"]
+    if len(hits) != 1 or hits[0]["clock"] != "gate":
+        raise CalibrationError("the observations need exactly one dambreak_arrival row "
+                               "on the gate clock")
+    return hits[0]
+
+
+def front_path(frames: str | Path) -> tuple[np.ndarray, np.ndarray]:
+    """``(time, x_f)`` of a run's frames: the frontmost surge (phase 0) particle [s, m]."""
+    with xr.open_dataset(frames) as fr:
+        t = fr["time"].values.astype(float)
+        x = fr["x"].values.astype(float)
+        surge = fr["phase"].values == 0
+    xf = np.array([np.nanmax(np.where(surge, xk, np.nan)) for xk in x])
+    return t, xf
+
+
+def crossing_time(t: np.ndarray, x: np.ndarray, x_target: float) -> float:
+    """First time ``x`` reaches ``x_target`` (linear between frames); NaN if it never does."""
+    k = np.flatnonzero(x >= x_target)
+    if k.size == 0:
+        return math.nan
+    k = int(k[0])
+    if k == 0:
+        return float(t[0])
+    return float(t[k - 1] + (x_target - x[k - 1]) * (t[k] - t[k - 1]) / (x[k] - x[k - 1]))
+
+
+def gate_for_arrival(t: np.ndarray, travel: np.ndarray, t_target: float, x_target: float,
+                     dp: float) -> tuple[float, float, float]:
+    """``(x_gate, travel at t_target, front speed there)`` from a trial's travel
+    ``D(t) = x_f(t) - x_gate`` (module docstring); ``x_gate`` rounded to ``dp``."""
+    if not t[0] <= t_target <= t[-1]:
+        raise CalibrationError(f"the trial's frames cover {t[0]:g}-{t[-1]:g} s, not the "
+                               f"target time {t_target:g} s")
+    d = float(np.interp(t_target, t, travel))
+    k = min(max(int(np.searchsorted(t, t_target)), 1), len(t) - 1)
+    speed = float((travel[k] - travel[k - 1]) / (t[k] - t[k - 1]))
+    return round((x_target - d) / dp) * dp, d, speed
+
+
+def calibrate(config: dict, outdir: str | Path, observations: str | Path,
+              threads: int | None = None, verify: bool = True,
+              progress: str = "none") -> dict:
+    """Calibrate ``scene.x_gate`` of the dam-break run ``config`` (resolved run file)
+    against the ``dambreak_arrival`` observation; returns (and writes to
+    ``outdir/calibration.json``) the record. Runs the trial into ``outdir/trial`` and,
+    with ``verify``, the dam break from the calibrated gate into ``outdir/verify``."""
+    from .simulation import run_simulation
+
+    scene = config["scene"]
+    if scene.get("type") != "flume" or float(scene.get("bed_depth", 0.0)) != 0.0:
+        raise CalibrationError("sph calibrate needs a dam-break flume run file (scene.type "
+                               "flume, bed_depth 0): the front path from the gate must not "
+                               "depend on where the gate is")
+    obs = arrival_observation(read_observations(observations))
+    t_target, x_target = obs["t_s"], obs["x_m"]
+    outdir = Path(outdir)
+    dp = float(config["numerics"]["dp"])
+    x_trial = round(float(scene.get("x_gate", -1.26)) / dp) * dp
+    trial = copy.deepcopy(config)
+    trial["time"].pop("stop_at_front_x", None)
+    trial["time"].update(t_end=t_target + 0.5, output_interval=0.02)
+    rec = run_simulation(trial, outdir / "trial", progress=progress, threads=threads)
+    if rec["status"] != "completed":
+        raise CalibrationRunFailed(f"the trial run failed: {rec['failure']['message']}")
+    t, xf = front_path(outdir / "trial" / "frames.nc")
+    x_gate, travel, speed = gate_for_arrival(t, xf - x_trial, t_target, x_target, dp)
+    out = {
+        "code_version": code_version(),
+        "observation": {k: obs[k] for k in ("quantity", "t_s", "x_m", "t_tolerance_s",
+                                            "source")},
+        "observations_file": str(observations),
+        "x_gate": x_gate,
+        "x_gate_trial": x_trial,
+        "travel_at_target_m": travel,
+        "front_speed_at_target_m_per_s": speed,
+        "rounding_uncertainty_s": 0.5 * dp / speed if speed > 0 else math.inf,
+        "trial_arrival_s": crossing_time(t, xf, x_target),
+        "trial_wall_seconds": rec["wall_seconds"],
+        "config": trial,
+    }
+    if verify:
+        check = copy.deepcopy(config)
+        check["scene"]["x_gate"] = x_gate
+        check["time"].update(stop_at_front_x=x_target, t_end=t_target + 2.0)
+        vrec = run_simulation(check, outdir / "verify", progress=progress, threads=threads)
+        if vrec["status"] != "completed":
+            raise CalibrationRunFailed(f"the verification run failed: "
+                                   f"{vrec['failure']['message']}")
+        arr = vrec.get("event_time")
+        out["verified_arrival_s"] = float(arr) if arr is not None else math.nan
+        out["verified_within_tolerance"] = bool(
+            arr is not None and abs(arr - t_target) <= obs["t_tolerance_s"])
+    outdir.mkdir(parents=True, exist_ok=True)
+    write_json(outdir / "calibration.json", out)
+    return out

@@ -1,0 +1,102 @@
+"""`sph calibrate` (sph/calibrate.py): x_gate from one trial run of the dam break.
+
+The physical claim it rests on: upstream of the bed the flume is a plain floor, so the
+front's travel from the gate does not depend on where the gate is. The end-to-end test
+checks it (two trials from gates 0.16 m apart calibrate to the same gate) and that the
+calibrated gate gives the observed arrival (the verification run)."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sph.calibrate import (
+    CalibrationError,
+    arrival_observation,
+    crossing_time,
+    gate_for_arrival,
+    read_observations,
+)
+from sph.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_the_study_arrival_is_read_from_the_observations_table():
+    rows = read_observations(REPO / "config" / "observations.tsv")
+    obs = arrival_observation(rows)
+    assert (obs["t_s"], obs["x_m"], obs["t_tolerance_s"]) == (2.4, -0.083, 0.1)
+    control = [r for r in rows if r["quantity"] == "control_front"]
+    assert [r["t_s"] for r in control] == [2.0, 4.0, 8.0]
+    assert all(r["clock"] == "segment" for r in control)
+
+
+def test_bad_observations_are_refused_with_the_reason(tmp_path):
+    p = tmp_path / "obs.tsv"
+    p.write_text("quantity\tclock\tt_s\tx_m\tt_tolerance_s\tsource\n"
+                 "dambreak_arrival\tsegment\t2.4\t-0.083\t0.1\tx\n")
+    with pytest.raises(CalibrationError, match="gate clock"):
+        arrival_observation(read_observations(p))
+    p.write_text("quantity\tclock\tt_s\n")
+    with pytest.raises(CalibrationError, match="columns must include"):
+        read_observations(p)
+    p.write_text("quantity\tclock\tt_s\tx_m\tt_tolerance_s\tsource\n"
+                 "dambreak_arrival\twall\t2.4\t-0.083\t0.1\tx\n")
+    with pytest.raises(CalibrationError, match="allowed gate, segment"):
+        read_observations(p)
+
+
+def test_gate_from_a_known_front_path():
+    # front travelling D = 0.3 t from the gate: at 2 s it is 0.6 m downstream, so the
+    # gate for x = -0.083 m at 2 s is -0.683 m, rounded to the 4 mm lattice: -0.684 m
+    t = np.linspace(0.0, 3.0, 151)
+    gate, travel, speed = gate_for_arrival(t, 0.3 * t, 2.0, -0.083, 0.004)
+    assert gate == pytest.approx(-0.684, abs=1e-12)
+    assert travel == pytest.approx(0.6) and speed == pytest.approx(0.3)
+    assert crossing_time(t, -0.684 + 0.3 * t, -0.083) == pytest.approx(2.00333, abs=1e-4)
+    assert np.isnan(crossing_time(t, 0.0 * t - 1.0, -0.083))
+    with pytest.raises(CalibrationError, match="not the target time"):
+        gate_for_arrival(t, 0.3 * t, 3.5, -0.083, 0.004)
+
+
+def _dambreak(tmp_path, x_gate):
+    f = tmp_path / f"db{x_gate}.yaml"
+    f.write_text(f"preset: {REPO / 'config/presets/smoke.yaml'}\n"
+                 f"scene: {{type: flume, x_gate: {x_gate}, bed_depth: 0.0}}\n"
+                 "phases:\n  - {name: surge, rho0: 1000.0, tau_y: 58.0, k: 35.0, n: 0.33, "
+                 "mu_reg: 10000.0}\n"
+                 "gravity: {g: 9.81, slope_deg: 20.0}\n"
+                 "time: {t_end: 5.0, output_interval: 0.05, stop_at_front_x: -0.083}\n")
+    return f
+
+
+def test_calibrate_end_to_end_on_the_smoke_flume(tmp_path, capsys):
+    # the smoke preset (dp = 8 mm), an observation early in the dam break (the front at
+    # x = -0.9 m 0.4 s after release, moving 1.4 m/s: the lattice rounding is 3 ms)
+    obs = tmp_path / "obs.tsv"
+    obs.write_text("quantity\tclock\tt_s\tx_m\tt_tolerance_s\tsource\n"
+                   "dambreak_arrival\tgate\t0.4\t-0.9\t0.02\ttest\n")
+    assert main(["calibrate", str(_dambreak(tmp_path, -1.26)), "-o", str(tmp_path / "a"),
+                 "--observations", str(obs), "--threads", "1"]) == 0
+    a = json.loads((tmp_path / "a" / "calibration.json").read_text())
+    assert "verified" in capsys.readouterr().out
+    assert a["verified_within_tolerance"] and abs(a["verified_arrival_s"] - 0.4) < 0.02
+    assert a["x_gate"] < a["x_gate_trial"]          # the front was early: move the gate up
+    # the same calibration from a gate 0.16 m further downstream: the travel from the
+    # gate is the same, so the calibrated gate is too (within one lattice step)
+    assert main(["calibrate", str(_dambreak(tmp_path, -1.10)), "-o", str(tmp_path / "b"),
+                 "--observations", str(obs), "--threads", "1", "--no-verify"]) == 0
+    b = json.loads((tmp_path / "b" / "calibration.json").read_text())
+    assert abs(b["x_gate"] - a["x_gate"]) <= 0.008 + 1e-12
+    assert "verified_arrival_s" not in b
+
+
+def test_calibrate_refuses_a_flume_with_a_bed(tmp_path, capsys):
+    f = _dambreak(tmp_path, -1.26)
+    f.write_text(f.read_text().replace("bed_depth: 0.0", "bed_depth: 0.012").replace(
+        "mu_reg: 10000.0}\n", "mu_reg: 10000.0}\n  - {name: bed, rho0: 1000.0, tau_y: 98.0, "
+        "k: 35.0, n: 0.33, mu_reg: 10000.0}\n"))
+    assert main(["calibrate", str(f), "-o", str(tmp_path / "c")]) == 2
+    assert "bed_depth 0" in capsys.readouterr().err
