@@ -3,5 +3,6 @@
 # mu_reg = 1e4 Pa s in the run file's phases. About 200 000 surge particles: a GPU job.
 numerics: {dp: 0.0005, h_over_dp: 2.8, c0: 25.0}
 # Kept as the study's numerics (c0 fixed, h/dp 2.8). Our sensitivity chart found h/dp 2.8
-# stopped by 'particle through a wall' at dp = 4 and 8 mm (untested at 0.5 mm) and
-# c0: auto would choose a smaller c0 downstream; see README "Sensitivity campaign".
+# stopped by 'particle through a wall' at dp = 4 and 8 mm until the walls' pressure was
+# floored at zero (2026-12-18, sph/walls.py), with which it completes (untested at
+# 0.5 mm); c0: auto would choose a smaller c0 downstream; see README "Sensitivity campaign".
