@@ -31,6 +31,7 @@ import numpy as np
 import xarray as xr
 
 from .io import code_version, write_json
+from .scenes.flume import snap_to_lattice
 
 
 class CalibrationError(ValueError):
@@ -106,7 +107,7 @@ def gate_for_arrival(t: np.ndarray, travel: np.ndarray, t_target: float, x_targe
     d = float(np.interp(t_target, t, travel))
     k = min(max(int(np.searchsorted(t, t_target)), 1), len(t) - 1)
     speed = float((travel[k] - travel[k - 1]) / (t[k] - t[k - 1]))
-    return round((x_target - d) / dp) * dp, d, speed
+    return snap_to_lattice(x_target - d, dp), d, speed
 
 
 def calibrate(config: dict, outdir: str | Path, observations: str | Path,
@@ -127,13 +128,13 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
     t_target, x_target = obs["t_s"], obs["x_m"]
     outdir = Path(outdir)
     dp = float(config["numerics"]["dp"])
-    x_trial = round(float(scene.get("x_gate", -1.26)) / dp) * dp
     trial = copy.deepcopy(config)
     trial["time"].pop("stop_at_front_x", None)
     trial["time"].update(t_end=t_target + 0.5, output_interval=0.02)
     rec = run_simulation(trial, outdir / "trial", progress=progress, threads=threads)
     if rec["status"] != "completed":
         raise CalibrationRunFailed(f"the trial run failed: {rec['failure']['message']}")
+    x_trial = float(rec["scene"]["x_gate"])     # as the flume laid it out (on the lattice)
     t, xf = front_path(outdir / "trial" / "frames.nc")
     x_gate, travel, speed = gate_for_arrival(t, xf - x_trial, t_target, x_target, dp)
     out = {
@@ -156,8 +157,8 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
         check["time"].update(stop_at_front_x=x_target, t_end=t_target + 2.0)
         vrec = run_simulation(check, outdir / "verify", progress=progress, threads=threads)
         if vrec["status"] != "completed":
-            raise CalibrationRunFailed(f"the verification run failed: "
-                                   f"{vrec['failure']['message']}")
+            raise CalibrationRunFailed("the verification run failed: "
+                                       f"{vrec['failure']['message']}")
         arr = vrec.get("event_time")
         out["verified_arrival_s"] = float(arr) if arr is not None else math.nan
         out["verified_within_tolerance"] = bool(

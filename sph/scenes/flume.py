@@ -37,7 +37,7 @@ DEFAULTS = {
 }
 
 
-def _snap(v: float, dp: float) -> float:
+def snap_to_lattice(v: float, dp: float) -> float:
     """``v`` rounded to a whole number of lattice spacings."""
     return round(v / dp) * dp
 
@@ -65,11 +65,11 @@ def layout(params: dict, num: Numerics) -> dict:
     p = {**DEFAULTS, **params}
     dp = num.dp
     theta = math.radians(num.slope_deg)
-    x_gate = _snap(p["x_gate"], dp)
-    lr = _snap(p["reservoir_length"], dp)
-    hb = _snap(p["bed_depth"], dp)
-    lb = _snap(p["bed_length"], dp)
-    x_end = lb + _snap(p["runout_length"], dp)
+    x_gate = snap_to_lattice(p["x_gate"], dp)
+    lr = snap_to_lattice(p["reservoir_length"], dp)
+    hb = snap_to_lattice(p["bed_depth"], dp)
+    lb = snap_to_lattice(p["bed_length"], dp)
+    x_end = lb + snap_to_lattice(p["runout_length"], dp)
     # horizontal (lab) free surface: depth d(x) = d_gate - (x_gate - x) tan(theta)
     d_gate = p["reservoir_area"] / lr + 0.5 * lr * math.tan(theta)
     d_back = d_gate - lr * math.tan(theta)
