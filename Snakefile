@@ -15,12 +15,13 @@ include: "workflow/rules/analysis.smk"
 include: "workflow/rules/campaign.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/convergence.smk"
 
 
 rule all:
     default_target: True
     input:
-        expand("results/{res}/runs/{run_id}/run.json", res=RES, run_id=PLAN["run_id"]),
+        [f"results/{res}/runs/{rid}/run.json" for res, rid in RUNS],
         f"results/{RES}/campaign.nc",
         f"results/{RES}/run_table.html",
         [f"results/{RES}/figures/{s.name}.{s.ext}" for s in FIGURES],

@@ -4,6 +4,9 @@
     python -m analysis campaign RUN_DIR [RUN_DIR ...] -o results/campaign.nc
     python -m analysis summary results/campaign.nc
     python -m analysis timeline results/coarse/runs/control [--observations TSV]
+    python -m analysis convergence coarse=results/convergence/coarse/campaign.nc \
+        medium=results/convergence/medium/campaign.nc -o convergence.nc \
+        [--errors config/discretisation_errors.tsv]
 
 Exit codes: 0 done, 2 a missing or unreadable input (the message names it), 3 an
 internal error: one line naming it and the log file with its traceback
@@ -106,6 +109,28 @@ def cmd_timeline(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_convergence(args: argparse.Namespace) -> int:
+    from .convergence import error_table, write_convergence
+    campaigns = {}
+    for item in args.campaigns:
+        name, sep, path = item.partition("=")
+        if not sep or not name or not path:
+            print(f"error: {item!r}: give each campaign as PRESET=CAMPAIGN.nc",
+                  file=sys.stderr)
+            return 2
+        if not Path(path).exists():
+            print(f"error: {path} does not exist", file=sys.stderr)
+            return 2
+        campaigns[name] = path
+    if len(campaigns) < 2:
+        print("error: convergence needs the campaigns of at least two presets",
+              file=sys.stderr)
+        return 2
+    ds = write_convergence(campaigns, args.output, args.errors)
+    print(error_table(ds).to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
         prog="python -m analysis",
@@ -144,6 +169,17 @@ def main(argv: list[str] | None = None) -> int:
     s.add_argument("--observations", default="config/observations.tsv", metavar="TSV",
                    help="the observations table (default config/observations.tsv)")
     s.set_defaults(func=cmd_timeline)
+    s = sub.add_parser("convergence", help="each campaign number against the resolution",
+                       description="Stack the campaigns of one plan at several presets into "
+                       "a convergence dataset: each number's observed order (three presets "
+                       "halving dp), Richardson estimate and error (analysis/convergence.py)"
+                       "; print the error table")
+    s.add_argument("campaigns", nargs="+", metavar="PRESET=CAMPAIGN.nc")
+    s.add_argument("-o", "--output", required=True, help="convergence.nc to write")
+    s.add_argument("--errors", default=None, metavar="TSV",
+                   help="also write the error table (config/discretisation_errors.tsv is "
+                   "the one the run table quotes)")
+    s.set_defaults(func=cmd_convergence)
     s = sub.add_parser("summary", help="print a campaign's table of numbers and regimes")
     s.add_argument("campaign")
     s.set_defaults(func=cmd_summary)

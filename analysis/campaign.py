@@ -39,11 +39,13 @@ RESULT_VECTORS = ("moving_volume_at_reach", "entrainment_rate_window")
 
 @dataclass(frozen=True)
 class RunFiles:
-    """One run of the campaign: its id and the folder with diagnostics.nc and run.json."""
+    """One run of the campaign: its id, its diagnostics.nc and run.json, and the
+    resolution preset it ran at (None: one resolution for the whole campaign)."""
 
     run_id: str
     diagnostics: Path
     record: Path
+    resolution: str | None = None
 
 
 def run_files(run_dir: str | Path, run_id: str | None = None) -> RunFiles:
@@ -89,16 +91,29 @@ def campaign(runs: list[RunFiles], control: str | None = None,
     diags = {r.run_id: xr.load_dataset(r.diagnostics, decode_timedelta=False) for r in runs}
     recs = {r.run_id: json.loads(Path(r.record).read_text()) for r in runs}
     ids = [r.run_id for r in runs]
+    if len(set(ids)) != len(ids):
+        raise ValueError(f"campaign: run ids must be unique, got {ids}")
+    res = [r.resolution or "" for r in runs]
     h_b = np.array([float(diags[i].attrs["h_b"]) for i in ids])
     tau_y_b = np.array([float(diags[i].attrs["tau_y_b"]) for i in ids])
-    ctrl_id = pick_control(ids, h_b, control)
     status = [recs[i].get("status", "unknown") for i in ids]
     ok = np.array([s == "completed" for s in status])
-    ctrl = diags[ctrl_id] if ctrl_id is not None and recs[ctrl_id]["status"] == "completed" \
-        else None
+    # each run is measured against the control of its own resolution
+    groups = list(dict.fromkeys(res))
+    if control is not None and len(groups) > 1:
+        raise ValueError("campaign: `control` names one run, but the runs have several "
+                         f"resolutions {groups}: each resolution's h_b = 0 run is its control")
+    ctrl_of = {}
+    for g in groups:
+        members = [j for j in range(len(ids)) if res[j] == g]
+        cid = pick_control([ids[j] for j in members], h_b[members], control)
+        ctrl_of[g] = cid
+    ctrl_id = ctrl_of[groups[0]]
+    ctrl_ok = {g: c is not None and recs[c]["status"] == "completed" for g, c in ctrl_of.items()}
+    run_ctrl = [diags[ctrl_of[g]] if ctrl_ok[g] else None for g in res]
 
     def cval(name):
-        return float(ctrl[name]) if ctrl is not None else np.nan
+        return np.array([float(c[name]) if c is not None else np.nan for c in run_ctrl])
 
     h_s, U_s, Fr, tau_i = cval("h_s"), cval("U_s"), cval("Fr"), cval("tau_interface")
     a0 = diags[ids[0]].attrs
@@ -107,8 +122,8 @@ def campaign(runs: list[RunFiles], control: str | None = None,
     with np.errstate(invalid="ignore", divide="ignore"):
         G_s = np.where(h_b > 0, tau_y_b / (rho_b * g * np.where(h_b > 0, h_b, 1.0)
                                            * np.sin(slope)), np.nan)
-        G_d = tau_y_b / tau_i if np.isfinite(tau_i) and tau_i > 0 else np.full(len(ids), np.nan)
-        Gamma = h_b / h_s if np.isfinite(h_s) and h_s > 0 else np.full(len(ids), np.nan)
+        G_d = np.where(tau_i > 0, tau_y_b / tau_i, np.nan)
+        Gamma = np.where(h_s > 0, h_b / h_s, np.nan)
 
     feats = {k: np.full(len(ids), np.nan) for k in FEATURES}
     regime = np.full(len(ids), UNCLASSIFIED, dtype=np.int8)
@@ -116,7 +131,7 @@ def campaign(runs: list[RunFiles], control: str | None = None,
     scores = np.full((len(ids), len(REGIMES)), np.nan)
     reasons = []
     for j, i in enumerate(ids):
-        f = features(diags[i], ctrl, reach_time)
+        f = features(diags[i], run_ctrl[j], reach_time)
         for k in FEATURES:
             feats[k][j] = f[k]
         if not ok[j]:
@@ -136,15 +151,23 @@ def campaign(runs: list[RunFiles], control: str | None = None,
     ds["status"] = ("run", np.array(status, dtype=object), {"long_name": "run status"})
     ds["failure_reason"] = ("run", np.array([failure_reason(recs[i]) for i in ids], dtype=object),
                             {"long_name": "guard, time and message of a failed run"})
+    ds["resolution"] = ("run", np.array(res, dtype=object), {
+        "long_name": "resolution preset the run used (config/presets/<name>.yaml; empty: "
+                     "one for the campaign)"})
+    ds["dp"] = ("run", np.array([float(diags[i].attrs["dp"]) for i in ids]),
+                {"units": "m", "long_name": "particle spacing of the run"})
+    ds["control_run"] = ("run", np.array([ctrl_of[g] or "" for g in res], dtype=object),
+                         {"long_name": "the control (h_b = 0) run this run is measured "
+                                       "against: the one of its resolution"})
     ds["segment_start"] = ("run", [float(diags[i]["t_segment"].attrs["segment_start"])
                                    for i in ids],
                            {"units": "s", "long_name": "segment start since gate opening"})
     for name, val, units, long_name in (
-            ("h_s", h_s, "m", "surge body depth h_s of the control run"),
-            ("U_s", U_s, "m s-1", "surge body velocity U_x,s of the control run"),
-            ("tau_interface", tau_i, "Pa", "interface stress |tau|_i of the control run")):
-        ds[name] = ((), val, {"units": units, "long_name": long_name})
-    ds["Fr"] = ("run", np.full(len(ids), Fr),
+            ("h_s", h_s, "m", "surge body depth h_s of the run's control"),
+            ("U_s", U_s, "m s-1", "surge body velocity U_x,s of the run's control"),
+            ("tau_interface", tau_i, "Pa", "interface stress |tau|_i of the run's control")):
+        ds[name] = ("run", val, {"units": units, "long_name": long_name})
+    ds["Fr"] = ("run", Fr,
                 {"units": "1", "long_name": "Froude number of the incoming surge body "
                  "U_s / sqrt(g h_s cos theta), from the control run"})
     ds["G_s"] = ("run", G_s, {"units": "1", "long_name":
@@ -173,8 +196,9 @@ def campaign(runs: list[RunFiles], control: str | None = None,
     for name in RESULT_VECTORS:
         units, long_name, sampling = VARS[name]
         ds[name].attrs.update(units=units, long_name=long_name, sampling=sampling)
+    c_reach = np.array([float(ds["reach"].sel(run=ctrl_of[g])) if ctrl_ok[g] else np.nan
+                        for g in res])
     with np.errstate(invalid="ignore", divide="ignore"):
-        c_reach = float(ds["reach"].sel(run=ctrl_id)) if ctrl is not None else np.nan
         ds["reach_ratio"] = ("run", ds["reach"].values / c_reach,
                              {"units": "1", "long_name": "flow reach over the control's"})
     for k in FEATURES:
@@ -207,15 +231,25 @@ def campaign(runs: list[RunFiles], control: str | None = None,
     c0s = ds["c0"].values
     ds.attrs["c0"] = (float(c0s[0]) if np.all(c0s == c0s[0])
                       else f"{c0s.min():.3g}-{c0s.max():.3g}")
+    dps = ds["dp"].values
     ds.attrs.update(control=ctrl_id or "none", reach_time=reach_time,
-                    dp=float(a0["dp"]), bed_length=float(a0["bed_length"]),
+                    dp=float(dps[0]) if np.all(dps == dps[0]) else
+                    f"{dps.min():.3g}-{dps.max():.3g}", bed_length=float(a0["bed_length"]),
                     mu_reg_surge=float(a0["mu_reg_surge"]), slope_deg=float(a0["slope_deg"]),
                     comment=__doc__.split("\n\n", 1)[1])
-    if ctrl_id is None:
-        ds.attrs["warning"] = "no control run (h_b = 0): G_d, Gamma, Fr and reach_ratio are NaN"
-    elif ctrl is None:
-        ds.attrs["warning"] = (f"the control run {ctrl_id} failed: G_d, Gamma, Fr and "
-                               "reach_ratio are NaN")
+    if len(groups) > 1:
+        ds.attrs["controls"] = ", ".join(f"{g}: {c}" for g, c in ctrl_of.items())
+    warnings = []
+    for g, c in ctrl_of.items():
+        at = f" at {g}" if len(groups) > 1 else ""
+        if c is None:
+            warnings.append(f"no control run (h_b = 0){at}: G_d, Gamma, Fr and reach_ratio "
+                            "are NaN")
+        elif not ctrl_ok[g]:
+            warnings.append(f"the control run {c} failed: G_d, Gamma, Fr and reach_ratio "
+                            f"are NaN{at}")
+    if warnings:
+        ds.attrs["warning"] = "; ".join(warnings)
     return ds
 
 

@@ -2,17 +2,30 @@
 # Run:  snakemake --workflow-profile workflow/profiles/default --cores 2
 # Other plans / resolutions:  --config plan=config/plans/table_b2.tsv resolution=medium
 
-# which runs: a table with one row per run (run_id, h_b_mm, tau_y_b)
+# which runs: a table with one row per run (run_id, h_b_mm, tau_y_b; optional resolution)
 plan: config/plans/quickstart.tsv
-# resolution preset: config/presets/<resolution>.yaml (smoke, coarse, medium, paper)
+# resolution preset: config/presets/<resolution>.yaml (smoke, coarse, medium, fine, paper)
+# of every row without its own; auto: per row, the coarsest of auto_presets that puts at
+# least 3 particles across its bed, with a dam break, a gate and a control per preset used
 resolution: coarse
+auto_presets: [coarse, medium, fine]
+# the calibrated gate of each preset (sph calibrate --record writes its row; README
+# "Calibration"), read where flume.x_gate is calibrated
+calibration: config/calibration.tsv
+# estimated discretisation error of each campaign number per preset, from the convergence
+# target (python -m analysis convergence --errors); the run table quotes it
+discretisation_errors: config/discretisation_errors.tsv
+# the convergence target (snakemake convergence; README "Convergence"): its plan at each
+# preset, each with its own dam break and calibrated gate
+convergence: {plan: config/plans/convergence.tsv, presets: [coarse, medium]}
 
 # surge material (phase 0) and bed material (phase 1; its tau_y comes from the plan)
 surge: {name: surge, rho0: 1000.0, tau_y: 58.0, k: 35.0, n: 0.33, mu_reg: 10000.0}
 bed: {name: bed, rho0: 1000.0, k: 35.0, n: 0.33, mu_reg: 10000.0}
 gravity: {g: 9.81, slope_deg: 20.0}
-# flume keys other than the bed (sph/schemas/run.schema.yaml, $defs.flume)
-flume: {x_gate: -1.26, reservoir_length: 0.40, reservoir_area: 0.05,
+# flume keys other than the bed (sph/schemas/run.schema.yaml, $defs.flume); x_gate:
+# calibrated reads each preset's gate from the calibration table (a number: every preset)
+flume: {x_gate: calibrated, reservoir_length: 0.40, reservoir_area: 0.05,
         bed_length: 0.30, runout_length: 0.30}
 
 # dam-break segment: until the front reaches stop_at_front_x (or t_end); frames every

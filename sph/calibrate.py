@@ -166,3 +166,87 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
     outdir.mkdir(parents=True, exist_ok=True)
     write_json(outdir / "calibration.json", out)
     return out
+
+
+# The calibrated gates, one row per resolution preset (config/calibration.tsv): the
+# campaign workflow reads its preset's row (config flume.x_gate: calibrated), and
+# `sph calibrate --record TSV --preset NAME` writes it, so no gate is copied by hand.
+TABLE_COLUMNS = ("preset", "x_gate", "t_target_s", "x_target_m", "trial_arrival_s",
+                 "verified_arrival_s", "rounding_uncertainty_s", "dp", "code_version", "date")
+TABLE_HEADER = """\
+# The flume's gate x_gate per resolution preset, calibrated against the study's dam-break
+# arrival (config/observations.tsv, row dambreak_arrival) by
+#   sph calibrate RUN_FILE -o OUTDIR --record config/calibration.tsv --preset PRESET
+# (README "Calibration"), which writes its preset's row. The workflow reads the row of the
+# preset each run uses (config/config.yaml: flume.x_gate: calibrated; a number there
+# overrides every preset). trial_arrival_s: when the trial run's front reached x_target
+# (from the trial's gate); verified_arrival_s: from the calibrated gate (empty without
+# the verification run); rounding_uncertainty_s: dp / 2 of travel at the front's speed.
+"""
+
+
+def read_calibration_table(path: str | Path) -> dict[str, dict]:
+    """The calibration table's rows by preset name (``x_gate`` and the times as floats)."""
+    path = Path(path)
+    try:
+        lines = [ln for ln in path.read_text().splitlines()
+                 if ln.strip() and not ln.lstrip().startswith("#")]
+    except OSError as exc:
+        raise CalibrationError(f"cannot read the calibration table {path}: "
+                               f"{exc.strerror}") from None
+    rows = list(csv.DictReader(lines, delimiter="\t"))
+    if rows and not {"preset", "x_gate"} <= set(rows[0]):
+        raise CalibrationError(f"calibration table {path}: columns must include preset, "
+                               "x_gate")
+    out = {}
+    for r in rows:
+        try:
+            out[r["preset"]] = {**r, "x_gate": float(r["x_gate"])}
+        except (TypeError, ValueError):
+            raise CalibrationError(f"calibration table {path}: preset {r['preset']!r} has "
+                                   f"x_gate {r['x_gate']!r}, not a number") from None
+    return out
+
+
+def calibrated_gate(path: str | Path, preset: str) -> float:
+    """``x_gate`` of ``preset`` from the calibration table; a clear error if it has none."""
+    rows = read_calibration_table(path)
+    if preset not in rows:
+        raise CalibrationError(
+            f"no calibrated x_gate for preset {preset!r} in {path} (calibrated: "
+            f"{', '.join(sorted(rows)) or 'none'}): run `sph calibrate RUN_FILE -o OUTDIR "
+            f"--record {path} --preset {preset}` with the preset's dam-break run file, or "
+            "give flume.x_gate a number")
+    return rows[preset]["x_gate"]
+
+
+def record_calibration(path: str | Path, preset: str, rec: dict,
+                       date: str | None = None) -> None:
+    """Write (or replace) ``preset``'s row of the calibration table from a `calibrate`
+    record, atomically; the other presets' rows are kept as they were."""
+    import datetime
+
+    from .io import atomic_path
+
+    path = Path(path)
+    rows = read_calibration_table(path) if path.exists() else {}
+    obs = rec["observation"]
+
+    def fmt(v):
+        return "" if v is None or (isinstance(v, float) and not math.isfinite(v)) \
+            else f"{v:.6g}"
+
+    rows[preset] = {
+        "preset": preset, "x_gate": fmt(rec["x_gate"]), "t_target_s": fmt(obs["t_s"]),
+        "x_target_m": fmt(obs["x_m"]), "trial_arrival_s": fmt(rec["trial_arrival_s"]),
+        "verified_arrival_s": fmt(rec.get("verified_arrival_s")),
+        "rounding_uncertainty_s": fmt(rec["rounding_uncertainty_s"]),
+        "dp": fmt(float(rec["config"]["numerics"]["dp"])),
+        "code_version": rec["code_version"],
+        "date": date or datetime.date.today().isoformat()}
+    body = "\t".join(TABLE_COLUMNS) + "\n" + "".join(
+        "\t".join(str(r.get(c, "")) if not isinstance(r.get(c), float) else fmt(r[c])
+                  for c in TABLE_COLUMNS) + "\n" for _, r in sorted(rows.items()))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_path(path) as tmp:
+        tmp.write_text(TABLE_HEADER + body)

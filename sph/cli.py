@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import re
 import sys
 from pathlib import Path
 
@@ -68,14 +69,29 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_calibrate(args) -> int:
-    from .calibrate import CalibrationError, CalibrationRunFailed, calibrate
+    from .calibrate import (
+        CalibrationError,
+        CalibrationRunFailed,
+        calibrate,
+        record_calibration,
+    )
     from .config import ConfigError, load
     if _bad_numbers("sph calibrate", args):
+        return EXIT_BAD_CONFIG
+    if (args.record is None) != (args.preset is None):
+        print("sph calibrate: --record and --preset go together (the table row is the "
+              "preset's)", file=sys.stderr)
+        return EXIT_BAD_CONFIG
+    if args.preset is not None and not re.fullmatch(r"[a-z]+", args.preset):
+        print(f"sph calibrate: --preset {args.preset!r}: a preset name is lower-case letters "
+              "(config/presets/<name>.yaml)", file=sys.stderr)
         return EXIT_BAD_CONFIG
     try:
         cfg = load(args.run_file)
         rec = calibrate(cfg, args.output, args.observations, threads=args.threads,
                         verify=not args.no_verify, progress=args.progress)
+        if args.record is not None:
+            record_calibration(args.record, args.preset, rec)
     except (ConfigError, CalibrationError) as exc:
         print(f"sph calibrate: {exc}", file=sys.stderr)
         return EXIT_FAILED_RUN if isinstance(exc, CalibrationRunFailed) else EXIT_BAD_CONFIG
@@ -89,8 +105,13 @@ def _cmd_calibrate(args) -> int:
         print(f"sph calibrate: verified: the front reaches x = {obs['x_m']:g} m at "
               f"{rec['verified_arrival_s']:.4g} s ({ok} {obs['t_s']:g} +- "
               f"{obs['t_tolerance_s']:g} s)")
-    print(f"sph calibrate: record in {Path(args.output) / 'calibration.json'}; set "
-          "scene.x_gate (config/config.yaml: flume.x_gate) to use it")
+    if args.record is not None:
+        print(f"sph calibrate: record in {Path(args.output) / 'calibration.json'}; preset "
+              f"{args.preset}'s row of {args.record} written (the workflow reads it)")
+    else:
+        print(f"sph calibrate: record in {Path(args.output) / 'calibration.json'}; set "
+              "scene.x_gate (config/config.yaml: flume.x_gate) to use it, or rerun with "
+              "--record config/calibration.tsv --preset PRESET")
     return 0
 
 
@@ -263,7 +284,9 @@ def build_parser() -> argparse.ArgumentParser:
                        "run file's gate gives the front's travel from the gate, which does "
                        "not depend on the gate's position (`sph.calibrate`); a second run "
                        "from the new gate checks the arrival (--no-verify skips it). "
-                       "Writes OUTDIR/calibration.json, OUTDIR/trial/ and OUTDIR/verify/. "
+                       "Writes OUTDIR/calibration.json, OUTDIR/trial/ and OUTDIR/verify/; "
+                       "with --record and --preset also the preset's row of the gate table "
+                       "the workflow reads (config/calibration.tsv). "
                        "Exit codes: 0 calibrated, 1 a run went unstable, 2 an invalid run "
                        "file or observations table.")
     k.add_argument("run_file", help="the dam-break run file (config/flume/dambreak.yaml)")
@@ -272,6 +295,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the observations table (default config/observations.tsv)")
     k.add_argument("--no-verify", action="store_true",
                    help="skip the run that checks the arrival from the calibrated gate")
+    k.add_argument("--record", metavar="TSV", default=None,
+                   help="write the calibrated gate as PRESET's row of this table "
+                   "(config/calibration.tsv, which the workflow reads); with --preset")
+    k.add_argument("--preset", metavar="NAME", default=None,
+                   help="the resolution preset the run file uses (its row of --record)")
     k.add_argument("--threads", type=int, default=None, help="numba threads (default: all)")
     k.add_argument("--progress", choices=["auto", "bar", "log", "none"], default="none",
                    help="progress display of the runs (default none)")

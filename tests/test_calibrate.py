@@ -13,10 +13,14 @@ import numpy as np
 import pytest
 
 from sph.calibrate import (
+    TABLE_COLUMNS,
+    TABLE_HEADER,
     CalibrationError,
     arrival_observation,
+    calibrated_gate,
     crossing_time,
     gate_for_arrival,
+    read_calibration_table,
     read_observations,
 )
 from sph.cli import main
@@ -86,11 +90,25 @@ def test_calibrate_end_to_end_on_the_smoke_flume(tmp_path, capsys):
     assert a["x_gate"] < a["x_gate_trial"]          # the front was early: move the gate up
     # the same calibration from a gate 0.16 m further downstream: the travel from the
     # gate is the same, so the calibrated gate is too (within one lattice step)
+    # (and recorded as the preset's row of a calibration table, which keeps other rows)
+    table = tmp_path / "calibration.tsv"
+    table.write_text(TABLE_HEADER + "\t".join(TABLE_COLUMNS) + "\n" + "coarse\t-1.26" +
+                     "\t" * (len(TABLE_COLUMNS) - 2) + "\n")
     assert main(["calibrate", str(_dambreak(tmp_path, -1.10)), "-o", str(tmp_path / "b"),
-                 "--observations", str(obs), "--threads", "1", "--no-verify"]) == 0
+                 "--observations", str(obs), "--threads", "1", "--no-verify",
+                 "--record", str(table), "--preset", "smoke"]) == 0
     b = json.loads((tmp_path / "b" / "calibration.json").read_text())
     assert abs(b["x_gate"] - a["x_gate"]) <= 0.008 + 1e-12
     assert "verified_arrival_s" not in b
+    assert calibrated_gate(table, "smoke") == b["x_gate"]
+    assert calibrated_gate(table, "coarse") == -1.26
+    rows = read_calibration_table(table)
+    assert rows["smoke"]["verified_arrival_s"] == "" and rows["smoke"]["dp"] == "0.008"
+    with pytest.raises(CalibrationError, match="no calibrated x_gate for preset 'medium'"):
+        calibrated_gate(table, "medium")
+    # --record needs --preset (the row it writes)
+    assert main(["calibrate", str(_dambreak(tmp_path, -1.10)), "-o", str(tmp_path / "c"),
+                 "--record", str(table)]) == 2
 
 
 def test_calibrate_refuses_a_flume_with_a_bed(tmp_path, capsys):

@@ -29,8 +29,9 @@ def runs(tmp_path_factory):
 def test_numbers_against_hand_computation(runs):
     _, ds = runs
     assert ds.attrs["control"] == "control"
-    assert float(ds["h_s"]) == pytest.approx(0.010)
-    assert float(ds["tau_interface"]) == pytest.approx(80.0)
+    # every run is measured against its resolution's control (one here)
+    assert set(ds["control_run"].values) == {"control"}
+    assert np.allclose(ds["h_s"], 0.010) and np.allclose(ds["tau_interface"], 80.0)
     r = ds.sel(run="hb06_tau048")
     assert float(r["G_s"]) == pytest.approx(48.0 / (1000.0 * G * 0.006 * np.sin(SLOPE)))
     assert float(r["G_d"]) == pytest.approx(48.0 / 80.0)
@@ -94,3 +95,25 @@ def test_command_line_errors_and_summary(runs, tmp_path, capsys):
     r = subprocess.run([sys.executable, "-m", "analysis", "--help"], capture_output=True,
                        text=True)
     assert r.returncode == 0 and "diagnostics" in r.stdout and "campaign" in r.stdout
+
+
+def test_each_resolution_is_measured_against_its_own_control(runs, tmp_path):
+    # resolution: auto runs beds at several presets, with a control at each: a run's
+    # reach ratio (and G_d, Gamma, Fr) uses the control of its own preset
+    from analysis.campaign import RunFiles, campaign
+    root, _ = runs
+    dirs = [write_run(tmp_path, "control_medium", body_run(0.25)),
+            write_run(tmp_path, "hb03_tau018", body_run(0.30, 0.003, 18.0, bed_x=0.05))]
+    assert main(["diagnostics", *map(str, dirs)]) == 0
+    files = [RunFiles(d.name, d / "diagnostics.nc", d / "run.json", res) for d, res in (
+        (root / "control", "coarse"), (root / "hb06_tau048", "coarse"),
+        (dirs[0], "medium"), (dirs[1], "medium"))]
+    ds = campaign(files)
+    assert list(ds["control_run"].values) == ["control", "control", "control_medium",
+                                              "control_medium"]
+    assert list(ds["resolution"].values) == ["coarse", "coarse", "medium", "medium"]
+    assert float(ds["reach_ratio"].sel(run="hb06_tau048")) == pytest.approx(0.22 / 0.20)
+    assert float(ds["reach_ratio"].sel(run="hb03_tau018")) == pytest.approx(0.30 / 0.25)
+    assert ds.attrs["controls"] == "coarse: control, medium: control_medium"
+    with pytest.raises(ValueError, match="several resolutions"):
+        campaign(files, control="control")

@@ -133,6 +133,24 @@ def test_phase_diagrams_mark_every_run(camp):
                        if hasattr(c, "get_offsets")) >= 3  # completed bed runs marked
 
 
+def test_phase_diagrams_mark_each_preset_with_its_own_shape(camp):
+    # resolution: auto mixes presets: the 3 mm bed at medium (a square), the rest at
+    # coarse (circles); the legend names both
+    _, ds = camp
+    ds = ds.copy()
+    res = np.array(["coarse"] * ds.sizes["run"], dtype=object)
+    res[list(ds["run"].values).index("hb03_tau018")] = "medium"
+    ds["resolution"] = ("run", res)
+    ds["dp"] = ("run", np.where(res == "medium", 0.002, 0.004))
+    fig = phase_diagram_figure(ds, "reach")
+    ax = fig.axes[0]
+    counts = sorted(len(c.get_offsets()) for c in ax.collections
+                    if type(c).__name__ == "PathCollection" and len(c.get_offsets()))
+    assert counts == [1, 3]          # one medium bed, three completed coarse beds
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "coarse preset" in labels and "medium preset" in labels
+
+
 def test_catalogue_skips_what_the_plan_cannot_draw():
     specs, skipped = catalogue(PLAN)
     names = {s.name for s in specs}

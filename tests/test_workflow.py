@@ -237,5 +237,90 @@ def test_backend_reaches_every_simulation_rule(tmp_path):
     assert r.returncode != 0
     (runfile,) = (tmp_path / "results" / "smoke").glob("dambreak-*/run.yaml")
     assert yaml.safe_load(runfile.read_text())["backend"] == "cuda"
-    log = (tmp_path / "results" / "logs" / "smoke" / "dambreak.log").read_text()
+    (log,) = (tmp_path / "results" / "logs" / "smoke").glob("dambreak-*.log")
+    log = log.read_text()
     assert "backend 'cuda'" in r.stderr + log
+
+
+def _table(tmp_path, presets=("coarse", "medium", "fine")):
+    """A calibration table with a gate for each of ``presets``."""
+    from sph.calibrate import TABLE_COLUMNS, TABLE_HEADER
+    f = tmp_path / "calibration.tsv"
+    f.write_text(TABLE_HEADER + "\t".join(TABLE_COLUMNS) + "\n" + "".join(
+        f"{p}\t{-1.26 - 0.01 * k}" + "\t" * (len(TABLE_COLUMNS) - 2) + "\n"
+        for k, p in enumerate(presets)))
+    return str(f)
+
+
+def _folders(out: str, rule: str) -> list[str]:
+    """The output folders of a dry run's jobs of ``rule``."""
+    folders = []
+    for b in out.split("\nrule ")[1:]:
+        if b.split(":")[0] == rule:
+            line = next(ln for ln in b.splitlines() if ln.strip().startswith("output:"))
+            folders.append(line.split("output:")[1].split(",")[0].strip().rsplit("/", 1)[0])
+    return sorted(folders)
+
+
+def test_resolution_auto_resolves_every_bed(tmp_path):
+    # auto: each row at the coarsest preset with >= 3 particles across its bed (3 mm at
+    # fine, 6 mm at medium, 12 mm at coarse), one dam break and one control per preset
+    # used, each preset with its own gate; a row's own resolution column wins
+    plan = tmp_path / "plan.tsv"
+    plan.write_text("run_id\th_b_mm\ttau_y_b\tresolution\ncontrol\t0\t1000\t\n"
+                    "hb03_tau018\t3\t18\t\nhb06_tau058\t6\t58\t\nhb12_tau098\t12\t98\t\n"
+                    "hb30_tau098\t30\t98\tmedium\n")
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={
+        "plan": str(plan), "resolution": "auto", "calibration": _table(tmp_path)})
+    assert r.returncode == 0, r.stderr + r.stdout
+    counts = jobs(r.stdout)
+    assert counts["dambreak"] == 3 and counts["downstream"] == 7 and counts["campaign"] == 1
+    assert _folders(r.stdout, "downstream") == sorted([
+        "results/coarse/runs/control", "results/coarse/runs/hb12_tau098",
+        "results/medium/runs/control", "results/medium/runs/hb06_tau058",
+        "results/medium/runs/hb30_tau098", "results/fine/runs/control",
+        "results/fine/runs/hb03_tau018"])
+    assert "results/auto/campaign.nc" in r.stdout
+    # each preset's gate from the table: the fine dam break starts from its own
+    (fine,) = [b for b in r.stdout.split("\nrule ")[1:] if b.startswith("dambreak:")
+               and "results/fine/" in b]
+    assert "res=fine" in fine
+
+
+def test_a_preset_without_a_gate_is_refused_with_the_way_to_calibrate(tmp_path):
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={
+        "resolution": "medium", "calibration": _table(tmp_path, ("coarse",))})
+    assert r.returncode != 0
+    err = r.stdout + r.stderr
+    assert "no calibrated x_gate for preset 'medium'" in err
+    assert "results/medium/calibration/calibration.json" in err
+    # a number for x_gate needs no table
+    flume = {"x_gate": -1.26, "reservoir_length": 0.40, "reservoir_area": 0.05,
+             "bed_length": 0.30, "runout_length": 0.30}
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={
+        "resolution": "medium", "calibration": _table(tmp_path, ("coarse",)),
+        "flume": flume})
+    assert r.returncode == 0, r.stderr
+
+
+def test_auto_refuses_a_bed_no_preset_resolves(tmp_path):
+    plan = tmp_path / "plan.tsv"
+    plan.write_text("run_id\th_b_mm\ttau_y_b\nhb02_tau018\t2\t18\n")
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={
+        "plan": str(plan), "resolution": "auto", "calibration": _table(tmp_path)})
+    assert r.returncode != 0
+    assert "hb02_tau018" in r.stderr + r.stdout and "3 particles across" in r.stderr + r.stdout
+
+
+def test_convergence_target_runs_its_plan_at_each_preset(tmp_path):
+    from analysis.figures.convergence import FIGURE_QUANTITIES
+    r = snakemake(tmp_path, "-n", "--cores", "2", "convergence",
+                  extra_config={"calibration": _table(tmp_path)})
+    assert r.returncode == 0, r.stderr + r.stdout
+    counts = jobs(r.stdout)
+    assert counts["dambreak"] == 2 and counts["downstream"] == 6
+    assert counts["convergence_campaign"] == 2 and counts["convergence_dataset"] == 1
+    assert counts["convergence_figure"] == len(FIGURE_QUANTITIES)
+    assert _folders(r.stdout, "downstream") == sorted(
+        f"results/{p}/runs/{i}" for p in ("coarse", "medium")
+        for i in ("control", "hb30_tau098", "hb12_tau058"))

@@ -52,7 +52,10 @@ def subtitle(attrs: dict, resolution: str | None = None) -> str:
     if resolution:
         parts.append(f"{resolution} preset")
     if "dp" in attrs:
-        parts.append(f"dp = {1000 * float(attrs['dp']):.3g} mm")
+        dp = attrs["dp"]
+        parts.append(f"dp = {1000 * float(dp):.3g} mm" if not isinstance(dp, str) else
+                     "dp = " + "-".join(f"{1000 * float(v):.3g}" for v in dp.split("-"))
+                     + " mm")
     if "c0" in attrs:
         c0 = attrs["c0"]
         parts.append(f"c0 = {c0:.3g} m/s" if isinstance(c0, (int, float, np.floating))

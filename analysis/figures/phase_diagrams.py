@@ -7,7 +7,10 @@ linear field exactly, never overshoots between runs, and is NaN outside the conv
 the runs by construction: nothing is extrapolated, and the regions where no run exists
 are left blank. The regime map, categorical, takes the nearest run's regime inside the
 same hull. Every run is marked; failed runs are red crosses and do not enter the
-interpolation; the control (no bed: ``G_s`` undefined, ``Gamma = 0``) is not drawn.
+interpolation; the control (no bed: ``G_s`` undefined, ``Gamma = 0``) is not drawn. A
+campaign of several presets (``resolution: auto``) marks each preset's runs with its own
+marker shape (circle, square, diamond from coarse to fine), since their numbers carry
+different discretisation errors.
 """
 from __future__ import annotations
 
@@ -29,6 +32,8 @@ QUANTITIES = {
     "bed_momentum": "sum U_b / (sum U_s + sum U_b)",
     "moving_volume": "moving volume at t = 10 s / control's (|U| >= 1 mm/s)",
 }
+# one marker per preset of a mixed-resolution campaign, coarse to fine
+MARKERS = ("o", "s", "D", "^", "v")
 LABELS = {"G_s": "G_s (static yield number)", "G_d": "G_d (dynamic yield number)",
           "Gamma": "Gamma = h_b / h_s"}
 
@@ -85,13 +90,14 @@ def _values(ds: xr.Dataset, quantity: str) -> np.ndarray:
     if quantity == "bed_momentum":
         return ds["bed_momentum_fraction_mean"].values
     if quantity == "moving_volume":
-        v = ds["moving_volume_at_reach"].sel(threshold=1e-3, method="nearest").values
-        ctrl = ds.attrs.get("control", "none")
-        if ctrl in ds["run"].values:
-            c = float(ds["moving_volume_at_reach"].sel(run=ctrl).sel(
-                threshold=1e-3, method="nearest"))
-            return v / c if np.isfinite(c) and c > 0 else np.full_like(v, np.nan)
-        return np.full_like(v, np.nan)
+        mv = ds["moving_volume_at_reach"].sel(threshold=1e-3, method="nearest")
+        # each run over the control of its own preset (campaign.nc control_run)
+        ctrl = (ds["control_run"].values if "control_run" in ds
+                else np.full(ds.sizes["run"], ds.attrs.get("control", "none")))
+        runs = list(ds["run"].values)
+        c = np.array([float(mv.sel(run=k)) if k in runs else np.nan for k in ctrl])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(c > 0, mv.values / c, np.nan)
     raise ValueError(f"phase diagram quantity {quantity!r}: one of {sorted(QUANTITIES)}")
 
 
@@ -105,6 +111,12 @@ def phase_diagram_figure(ds: xr.Dataset, quantity: str, resolution: str | None =
     vals = _values(ds, quantity)[ds["h_b"].values > 0]
     done = beds["status"].values == "completed"
     use = done & (beds["regime"].values >= 0 if quantity == "regime" else done)
+    res = (beds["resolution"].values.astype(str) if "resolution" in beds
+           else np.full(beds.sizes["run"], ""))
+    dps = beds["dp"].values if "dp" in beds else np.zeros(beds.sizes["run"])
+    presets = sorted(dict.fromkeys(res), key=lambda p: -float(np.max(dps[res == p])))
+    if len(presets) > len(MARKERS):
+        raise ValueError(f"phase diagrams: at most {len(MARKERS)} presets, got {presets}")
     fig, axes = new_figure(1, 3, figsize=(13.0, 4.0), constrained_layout=True)
     cat = quantity == "regime"
     cmap = (mcolors.ListedColormap([REGIME_COLOURS[r] for r in REGIMES]) if cat
@@ -122,11 +134,13 @@ def phase_diagram_figure(ds: xr.Dataset, quantity: str, resolution: str | None =
             note = ""
         except ValueError as e:
             note = f" ({e})"
-        colours = [REGIME_COLOURS[REGIMES[int(r)]] if r >= 0 else "w"
-                   for r in beds["regime"].values]
-        ax.scatter(x[done], y[done], c=np.array(colours, dtype=object)[done] if cat
-                   else vals[done], cmap=None if cat else cmap, norm=None if cat else norm,
-                   edgecolors="k", s=28, zorder=3)
+        colours = np.array([REGIME_COLOURS[REGIMES[int(r)]] if r >= 0 else "w"
+                            for r in beds["regime"].values], dtype=object)
+        for pre, marker in zip(presets, MARKERS, strict=False):
+            k = done & (res == pre)
+            ax.scatter(x[k], y[k], c=list(colours[k]) if cat else vals[k],
+                       cmap=None if cat else cmap, norm=None if cat else norm,
+                       marker=marker, edgecolors="k", s=28, zorder=3)
         ax.plot(x[~done], y[~done], "x", color="r", ms=7, mew=1.5, zorder=4)
         _log_axes(ax, x, y)
         ax.set_xlabel(LABELS[nx])
@@ -135,6 +149,10 @@ def phase_diagram_figure(ds: xr.Dataset, quantity: str, resolution: str | None =
             ax.axvline(1.0, color="0.3", lw=0.7, ls=":")
         ax.set_title(f"{QUANTITIES[quantity]} over ({nx}, {ny}){note}", fontsize=8)
     handles = [Line2D([], [], marker="x", color="r", ls="", label="failed run")]
+    if len(presets) > 1:
+        handles += [Line2D([], [], marker=m, color="0.6", mec="k", ls="",
+                           label=f"{p} preset") for p, m in zip(presets, MARKERS,
+                                                                 strict=False)]
     if cat:
         handles += [Line2D([], [], marker="o", color=REGIME_COLOURS[r], mec="k", ls="",
                            label=r.replace("_", " ")) for r in REGIMES]

@@ -16,16 +16,27 @@ rule diagnostics:
         "../scripts/diagnostics.py"
 
 
+def campaign_labels(runs):
+    """The campaign's name of each run: its run id, and ``control_<preset>`` for the
+    controls at the presets after the first (one per preset, common.smk campaign_runs)."""
+    seen, labels = set(), []
+    for res, rid in runs:
+        labels.append(rid if rid not in seen else f"{rid}_{res}")
+        seen.add(rid)
+    return labels
+
+
 rule campaign:
     input:
-        diagnostics=expand("results/{{res}}/runs/{run_id}/diagnostics.nc",
-                           run_id=PLAN["run_id"]),
-        records=expand("results/{{res}}/runs/{run_id}/run.json", run_id=PLAN["run_id"]),
+        diagnostics=[f"results/{res}/runs/{rid}/diagnostics.nc" for res, rid in RUNS],
+        records=[f"results/{res}/runs/{rid}/run.json" for res, rid in RUNS],
     output:
-        "results/{res}/campaign.nc",
+        f"results/{RES}/campaign.nc",
     params:
         options=config.get("analysis", {}),
+        labels=campaign_labels(RUNS),
+        resolutions=[res for res, _ in RUNS],
     log:
-        "results/logs/{res}/campaign.log",
+        f"results/logs/{RES}/campaign.log",
     script:
         "../scripts/campaign.py"

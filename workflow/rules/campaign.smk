@@ -3,18 +3,22 @@
 
 rule run_table:
     input:
-        dambreak=f"{DAMBREAK}/run.json",
-        runs=expand("results/{{res}}/runs/{run_id}/run.json", run_id=PLAN["run_id"]),
-        campaign="results/{res}/campaign.nc",
+        dambreaks=[f"{dambreak_dir(res)}/run.json" for res in dict.fromkeys(r for r, _ in RUNS)],
+        runs=[f"results/{res}/runs/{rid}/run.json" for res, rid in RUNS],
+        campaign=f"results/{RES}/campaign.nc",
     output:
         html=report(
-            "results/{res}/run_table.html",
+            f"results/{RES}/run_table.html",
             caption="../report/run_table.rst",
             category="Campaign",
-            labels={"table": "runs", "resolution": "{res}"},
+            labels={"table": "runs", "resolution": RES},
         ),
-        tsv="results/{res}/run_table.tsv",
+        tsv=f"results/{RES}/run_table.tsv",
+    params:
+        labels=campaign_labels(RUNS),
+        resolutions=[res for res, _ in RUNS],
+        errors=repo_path(config["discretisation_errors"]),
     log:
-        "results/logs/{res}/run_table.log",
+        f"results/logs/{RES}/run_table.log",
     script:
         "../scripts/run_table.py"

@@ -1,29 +1,37 @@
 # The two segments. A run that goes unstable still completes the job: its run.json says
 # `failed` with the guard and time, and the campaign goes on. A killed job resumes from
-# its checkpoint when rerun.
+# its checkpoint when rerun. One dam break per preset (its folder named by its run
+# file's hash, common.smk dambreak_dir); every downstream run restarts from its preset's.
+
+
+def _dambreak_params(wildcards):
+    if dambreak_dir(wildcards.res) != f"results/{wildcards.res}/dambreak-{wildcards.key}":
+        raise WorkflowError(
+            f"results/{wildcards.res}/dambreak-{wildcards.key} is not the dam break of this "
+            f"config (that is {dambreak_dir(wildcards.res)}): its run file has changed")
+    return dambreak_run(wildcards.res)
 
 
 rule dambreak:
     output:
-        state=f"{DAMBREAK}/state.nc",
-        frames=f"{DAMBREAK}/frames.nc",
-        record=f"{DAMBREAK}/run.json",
-        runfile=f"{DAMBREAK}/run.yaml",
+        state="results/{res}/dambreak-{key}/state.nc",
+        frames="results/{res}/dambreak-{key}/frames.nc",
+        record="results/{res}/dambreak-{key}/run.json",
+        runfile="results/{res}/dambreak-{key}/run.yaml",
     params:
-        run=dambreak_run,
+        run=_dambreak_params,
     threads: 2
     resources:
-        runtime=60,
         gpu=gpus,
     log:
-        f"results/logs/{RES}/dambreak.log",
+        "results/logs/{res}/dambreak-{key}.log",
     script:
         "../scripts/simulate.py"
 
 
 rule downstream:
     input:
-        state=f"{DAMBREAK}/state.nc",
+        state=lambda wildcards: f"{dambreak_dir(wildcards.res)}/state.nc",
     output:
         state="results/{res}/runs/{run_id}/state.nc",
         frames="results/{res}/runs/{run_id}/frames.nc",
@@ -33,9 +41,31 @@ rule downstream:
         run=downstream_run,
     threads: DOWNSTREAM_THREADS
     resources:
-        runtime=240,
         gpu=gpus,
     log:
         "results/logs/{res}/{run_id}.log",
     script:
         "../scripts/simulate.py"
+
+
+# The gate calibration of a preset (README "Calibration"; sph/calibrate.py), as a rule:
+#   snakemake --cores 2 results/medium/calibration/calibration.json
+# runs the trial dam break and the verification from the calibrated gate, and writes the
+# preset's row of the calibration table (config calibration), which the dam breaks and
+# downstream runs of that preset then use: their run files (and the dam break's hash)
+# change with it, so they rerun.
+rule calibrate:
+    output:
+        record="results/{res}/calibration/calibration.json",
+        runfile="results/{res}/calibration/dambreak.yaml",
+    params:
+        run=lambda wildcards: dambreak_run(wildcards.res, trial=True),
+        table=CALIBRATION_TABLE,
+        observations=repo_path("config/observations.tsv"),
+    threads: 2
+    resources:
+        gpu=gpus,
+    log:
+        "results/logs/{res}/calibrate.log",
+    script:
+        "../scripts/calibrate.py"

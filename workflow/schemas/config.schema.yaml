@@ -8,8 +8,30 @@ type: object
 additionalProperties: false
 required: [plan, resolution, surge, bed, gravity, dambreak, downstream]
 properties:
-  plan: {type: string, description: "plan table (TSV; path relative to the repository): run_id, h_b_mm, tau_y_b"}
-  resolution: {enum: [smoke, coarse, medium, paper], description: "resolution preset, config/presets/<resolution>.yaml"}
+  plan: {type: string, description: "plan table (TSV; path relative to the repository): run_id, h_b_mm, tau_y_b and optionally resolution (a preset or auto, per row)"}
+  resolution: {enum: [smoke, coarse, medium, fine, paper, auto], description: "resolution preset, config/presets/<resolution>.yaml, of the rows without their own; auto: per row, the coarsest of auto_presets with at least 3 particles across its bed (the control at every preset used)"}
+  auto_presets:
+    type: array
+    items: {enum: [smoke, coarse, medium, fine, paper]}
+    minItems: 1
+    uniqueItems: true
+    default: [coarse, medium, fine]
+    description: "the presets resolution auto chooses from, coarsest first"
+  calibration: {type: string, default: config/calibration.tsv, description: "the calibrated gate of each preset (TSV; sph calibrate --record writes it); read where flume.x_gate is calibrated"}
+  discretisation_errors: {type: string, default: config/discretisation_errors.tsv, description: "estimated discretisation error of each campaign number per preset (TSV; python -m analysis convergence --errors writes it); the run table quotes it"}
+  convergence:
+    type: object
+    additionalProperties: false
+    default: {plan: config/plans/convergence.tsv, presets: [coarse, medium]}
+    description: "the convergence target (snakemake convergence): its plan's runs at each preset, each with its own dam break and calibrated gate"
+    properties:
+      plan: {type: string, default: config/plans/convergence.tsv}
+      presets:
+        type: array
+        items: {enum: [smoke, coarse, medium, fine, paper]}
+        minItems: 2
+        uniqueItems: true
+        default: [coarse, medium]
   surge:
     type: object
     additionalProperties: false
@@ -43,7 +65,11 @@ properties:
     description: flume keys other than bed_depth (see sph's run schema, $defs.flume)
     additionalProperties: false
     properties:
-      x_gate: {type: number, exclusiveMaximum: 0}
+      x_gate:
+        description: "gate position [m]: a number for every preset, or calibrated (the default): each preset's row of the calibration table"
+        oneOf:
+          - {type: number, exclusiveMaximum: 0}
+          - {const: calibrated}
       reservoir_length: {type: number, exclusiveMinimum: 0}
       reservoir_area: {type: number, exclusiveMinimum: 0}
       back_wall_height: {type: number, exclusiveMinimum: 0}

@@ -15,7 +15,7 @@ try:
     make(spec, snakemake.output[0], campaign=inp.get("campaign"),
          frames={k[len("frames_"):]: v for k, v in inp.items() if k.startswith("frames_")},
          records={k[len("record_"):]: v for k, v in inp.items() if k.startswith("record_")},
-         plan=plan, resolution=snakemake.wildcards.res)
+         plan=plan, resolution=snakemake.params.resolution)
 except Exception:
     logging.getLogger("analysis").exception("figure %s failed", spec.name)
     raise

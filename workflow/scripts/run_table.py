@@ -2,6 +2,7 @@
 from analysis.runs import write_run_table
 
 snakemake = globals()["snakemake"]  # injected by Snakemake (script: directive)
-write_run_table(snakemake.input.dambreak, list(snakemake.input.runs),
+write_run_table(list(snakemake.input.dambreaks), list(snakemake.input.runs),
                 snakemake.output.html, snakemake.output.tsv,
-                snakemake.input.get("campaign"))
+                snakemake.input.get("campaign"), labels=snakemake.params.labels,
+                resolutions=snakemake.params.resolutions, errors=snakemake.params.errors)

@@ -26,8 +26,9 @@ show-failed-logs: true
 # Resources: cpus_per_task (sbatch --cpus-per-task), mem_mb (--mem, per job, MB),
 # runtime (-t, minutes), and the site's slurm_partition (-p) / slurm_account (-A).
 # Strings are Python expressions Snakemake evaluates per job, with `attempt` (1 for the
-# first try) and `wildcards` (all rules but `dambreak` have `wildcards.res`, the
-# resolution preset).
+# first try) and `wildcards` (the simulation rules dambreak, downstream and calibrate
+# have `wildcards.res`, the resolution preset each job runs at, so with resolution: auto
+# every job gets its own preset's time limit).
 #
 # Costs, measured on a 2-core workstation (README "Costs" and "Time stepping",
 # 2026-12-17, dual time stepping): preset `coarse` (dp = 4 mm, about 5 000 particles): the
@@ -36,6 +37,8 @@ show-failed-logs: true
 # `medium` (dp = 2 mm, 16 000 particles): the dam break about 45 min with 2 threads, a
 # downstream segment 141.5 s per simulated second on 2 threads in its first second, the
 # control's 10 s 34.7 min on 1 thread;
+# `fine` (dp = 1 mm, about 80 000 particles; resolution: auto's preset for 3-5 mm beds)
+# not measured: about 8 x medium per run by scaling (4 x the particles, 2 x the steps);
 # `paper` (dp = 0.5 mm, h/dp = 2.8, about 200 000 particles) far more (a GPU job; not
 # measured on CPUs). `smoke` (CI): the dam break 1-2 min, a 0.05 s downstream segment
 # seconds. The runtimes requested are these times x 3 (slower cores, busy nodes), per
@@ -63,27 +66,36 @@ set-threads:
   # numba threads; the Snakefile's own choice for downstream (cores / runs) assumes one
   # machine, so it is fixed here
   dambreak: 2
+  calibrate: 2
   downstream: 2
 set-resources:
   dambreak:
     cpus_per_task: 2
     mem_mb: 4000
-    # no wildcard to read the preset from: 150 min covers coarse (70 s) and medium
-    # (about 45 min) x 3; for paper pass --set-resources dambreak:runtime=2880 (measure
-    # first)
-    runtime: "150 * attempt"
+    # smoke/coarse 10 min (measured 1-2 min); medium 60 (about 14); fine 480 (about 2 h,
+    # estimated); paper 2880 (measure first)
+    runtime: "{'smoke': 10, 'coarse': 10, 'medium': 60, 'fine': 480}.get(wildcards.res, 2880) * attempt"
+  calibrate:
+    cpus_per_task: 2
+    mem_mb: 4000
+    # a trial and a verification dam break: twice the dam break's
+    runtime: "2 * {'smoke': 10, 'coarse': 10, 'medium': 60, 'fine': 480}.get(wildcards.res, 2880) * attempt"
   downstream:
     cpus_per_task: 2
     mem_mb: 4000
     # slurm_partition: "gpu"         # the site's GPU partition, for backend=cuda
-    # smoke: 10 min; coarse: 15 (measured about 3-5); medium: 120 (about 24-36); paper: 2880
-    # (2 days, a common partition limit; a run that needs longer goes on from its
-    # checkpoint on each retry)
-    runtime: "(10 if wildcards.res == 'smoke' else 15 if wildcards.res == 'coarse' else 120 if wildcards.res == 'medium' else 2880) * attempt"
+    # smoke: 10 min; coarse: 15 (measured about 3-5); medium: 120 (about 20-36); fine: 960
+    # (about 4-5 h, estimated); paper: 2880 (2 days, a common partition limit; a run that
+    # needs longer goes on from its checkpoint on each retry)
+    runtime: "{'smoke': 10, 'coarse': 15, 'medium': 120, 'fine': 960}.get(wildcards.res, 2880) * attempt"
   diagnostics:
     cpus_per_task: 1
     mem_mb: 4000
     runtime: "(30 if wildcards.res in ('smoke', 'coarse') else 120) * attempt"
+  convergence_campaign:
+    cpus_per_task: 1
+    mem_mb: 4000
+    runtime: "30 * attempt"
   campaign:
     cpus_per_task: 1
     mem_mb: 4000

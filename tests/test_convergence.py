@@ -1,0 +1,105 @@
+"""The convergence analysis (analysis/convergence.py) on numbers with a known limit: the
+observed order and Richardson estimate exact for f = f0 + C dp^p, the two-preset
+first-order estimate, the error table and the command line."""
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+
+from analysis.__main__ import main
+from analysis.convergence import QUANTITIES, error_table, estimate, richardson, stack
+from analysis.figures.convergence import FIGURE_QUANTITIES, convergence_figure
+
+DP = {"coarse": 0.004, "medium": 0.002, "fine": 0.001}
+
+
+def test_richardson_recovers_order_and_limit_of_a_power_law():
+    dp = np.array([4.0, 2.0, 1.0])
+    for p in (1.0, 2.0, 1.5):
+        f = 2.0 + 3.0 * dp ** p
+        fr, order = richardson(f, dp)
+        assert order == pytest.approx(p, rel=1e-12) and fr == pytest.approx(2.0, rel=1e-12)
+
+
+def test_two_presets_assume_first_order():
+    dp = np.array([4.0, 2.0])
+    fr, order = richardson(2.0 + 3.0 * dp, dp)
+    assert fr == pytest.approx(2.0) and order == 1.0
+
+
+def test_oscillating_sequence_has_no_order():
+    # no monotone convergence: no order, the finest value stands, with the last difference
+    # as its error (estimate())
+    fr, order = richardson(np.array([1.0, 2.0, 1.5]), np.array([4.0, 2.0, 1.0]))
+    assert np.isnan(order) and fr == 1.5
+
+
+def fake_campaign(preset, scale):
+    """A campaign dataset whose numbers are ``base * (1 + scale)`` (scale ~ dp)."""
+    runs = ["control", "hb30_tau098", "hb12_tau058"]
+    n = len(runs)
+    ds = xr.Dataset(coords={"run": ("run", runs), "threshold": [0.0005, 0.001],
+                            "window": [2.5, 7.5], "t_segment": [0.0, 2.0, 4.0, 8.0, 10.0]})
+    ds = ds.assign_coords(h_b=("run", [0.0, 0.03, 0.012]),
+                          tau_y_b=("run", [1000.0, 98.0, 58.0]))
+    ds["dp"] = ("run", np.full(n, DP[preset]))
+    for k, q in enumerate(QUANTITIES):
+        base = 1.0 + k
+        if q == "moving_volume_at_reach":
+            ds[q] = (("run", "threshold"), np.full((n, 2), base * (1 + scale)))
+        elif q == "entrainment_rate_window":
+            ds[q] = (("run", "threshold", "window"), np.full((n, 2, 2), base * (1 + scale)))
+        else:
+            ds[q] = ("run", np.full(n, base * (1 + scale)))
+        ds[q].attrs.update(units="1", long_name=q)
+    ds["x_front_flow"] = (("run", "t_segment"),
+                          np.tile([-0.08, 0.0, 0.1, 0.3, 0.4], (n, 1)) * (1 + scale))
+    ds["regime"] = ("run", np.array([0, 2, 2 if preset == "coarse" else 3], np.int8),
+                    {"flag_values": np.arange(-1, 5, dtype=np.int8), "long_name": "regime"})
+    ds["status"] = ("run", np.array(["completed"] * n, dtype=object))
+    ds.attrs["code_version"] = "test"
+    return ds
+
+
+def test_two_presets_error_is_twice_the_difference_at_coarse(tmp_path):
+    ds = estimate(stack({"medium": fake_campaign("medium", 0.1),
+                         "coarse": fake_campaign("coarse", 0.2)},
+                        {"coarse": 2.39, "medium": 2.40}))
+    assert list(ds["resolution"].values) == ["coarse", "medium"]      # coarse to fine
+    # f = base (1 + 0.05 dp[mm]): the limit is base, the errors 0.2 and 0.1 of it
+    g = ds.sel(run="hb30_tau098")
+    base = 1.0 + QUANTITIES.index("G_d")
+    assert float(g["G_d_richardson"]) == pytest.approx(base)
+    assert g["G_d_relative_error"].values == pytest.approx([0.2, 0.1])
+    assert g["G_d_error"].values == pytest.approx([0.2 * base, 0.1 * base])
+    assert ds["entrainment_rate_window_relative_error"].dims == (
+        "run", "threshold", "window", "resolution")
+    assert float(ds["front_at_4s_richardson"].sel(run="control")) == pytest.approx(0.1 / 1.0)
+    assert list(ds["regime_agrees"].values) == [1, 1, 0]
+    assert float(ds["dambreak_arrival_richardson"]) == pytest.approx(2.41)
+    table = error_table(ds)
+    row = table[(table["quantity"] == "G_d") & (table["preset"] == "medium")].iloc[0]
+    assert row["relative_error"] == pytest.approx(0.1) and row["order"] == 1.0
+    assert set(table["preset"]) == {"coarse", "medium"}
+    for q in FIGURE_QUANTITIES:
+        assert convergence_figure(ds, q) is not None
+
+
+def test_command_writes_dataset_and_error_table(tmp_path):
+    paths = []
+    for preset, scale in (("coarse", 0.4), ("medium", 0.2), ("fine", 0.1)):
+        p = tmp_path / f"{preset}.nc"
+        fake_campaign(preset, scale).to_netcdf(p)
+        paths.append(f"{preset}={p}")
+    out, errors = tmp_path / "convergence.nc", tmp_path / "errors.tsv"
+    assert main(["convergence", *paths, "-o", str(out), "--errors", str(errors)]) == 0
+    with xr.open_dataset(out) as ds:
+        # first-order data: the observed order is 1 and the limit the base value
+        assert np.allclose(ds["reach_order"], 1.0)
+        assert np.allclose(ds["reach_richardson"], 1.0 + QUANTITIES.index("reach"))
+        assert "assumed_order_two_presets" in ds.attrs
+    df = pd.read_csv(errors, sep="\t", comment="#")
+    assert set(df["preset"]) == {"coarse", "medium", "fine"}
+    assert df.loc[(df["quantity"] == "reach") & (df["preset"] == "fine"),
+                  "relative_error"].iloc[0] == pytest.approx(0.1, rel=1e-3)
+    assert main(["convergence", paths[0], "-o", str(out)]) == 2     # one preset: refused
