@@ -117,3 +117,22 @@ def test_each_resolution_is_measured_against_its_own_control(runs, tmp_path):
     assert ds.attrs["controls"] == "coarse: control, medium: control_medium"
     with pytest.raises(ValueError, match="several resolutions"):
         campaign(files, control="control")
+
+
+def test_run_table_quotes_each_numbers_error_at_its_preset(runs, tmp_path):
+    # the run table's <q>_error: the convergence study's relative error for the run's
+    # preset times the number (README "Convergence"); NaN where none was estimated
+    from analysis.runs import run_table
+    root, _ = runs
+    errors = tmp_path / "errors.tsv"
+    errors.write_text("# test\nquantity\tpreset\trelative_error\nG_d\tcoarse\t0.1\n"
+                      "G_d\tmedium\t0.05\nGamma\tmedium\t0.2\n")
+    ids = ["control", "hb06_tau048", "hb12_tau098"]
+    df = run_table([root / "control" / "run.json"], [root / i / "run.json" for i in ids],
+                   root / "campaign.nc", labels=ids, resolutions=["coarse"] * 3,
+                   errors=errors).set_index("run_id")
+    assert list(df.index) == ["dambreak", *ids]
+    assert df.loc["hb06_tau048", "resolution"] == "coarse"
+    assert df.loc["hb06_tau048", "G_d_error"] == pytest.approx(0.1 * 48.0 / 80.0)
+    assert np.isnan(df.loc["hb06_tau048", "Gamma_error"])      # no coarse estimate
+    assert "reach_ratio_error" not in df                          # none at all

@@ -6,6 +6,10 @@ rule run_table:
         dambreaks=[f"{dambreak_dir(res)}/run.json" for res in dict.fromkeys(r for r, _ in RUNS)],
         runs=[f"results/{res}/runs/{rid}/run.json" for res, rid in RUNS],
         campaign=f"results/{RES}/campaign.nc",
+        # the discretisation-error table, where there is one: the table is redrawn when
+        # it changes
+        errors=[str(repo_path(config["discretisation_errors"]))]
+        if repo_path(config["discretisation_errors"]).exists() else [],
     output:
         html=report(
             f"results/{RES}/run_table.html",
@@ -17,7 +21,6 @@ rule run_table:
     params:
         labels=campaign_labels(RUNS),
         resolutions=[res for res, _ in RUNS],
-        errors=repo_path(config["discretisation_errors"]),
     log:
         f"results/logs/{RES}/run_table.log",
     script:

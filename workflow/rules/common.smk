@@ -75,7 +75,7 @@ def auto_preset(h_b_mm, run_id="?"):
         f"has dp = {1000 * float(preset(finest)['numerics']['dp']):g} mm)"], "plan"))
 
 
-def read_plan(plan_file, add_control=True):
+def read_plan(plan_file):
     """A campaign plan (run_id, h_b_mm, tau_y_b and optional resolution), checked, with a
     control added where it has none, indexed by run_id."""
     plan = pd.read_csv(repo_path(plan_file), sep="\t", comment="#",
@@ -92,7 +92,7 @@ def read_plan(plan_file, add_control=True):
                          f"{sorted(set(plan['run_id'][plan['run_id'].duplicated()]))}")
     # every campaign is measured against its control (G_d, Gamma, Fr and the reach come
     # from it): a plan without an immobile-bed row gets one
-    if add_control and not (plan["h_b_mm"] == 0).any():
+    if not (plan["h_b_mm"] == 0).any():
         if "control" in set(plan["run_id"]):
             raise ValueError(f"plan {plan_file}: run_id 'control' must have h_b_mm = 0")
         print(f"plan {plan_file} has no control (h_b_mm = 0): adding run 'control'",
@@ -128,7 +128,6 @@ def campaign_runs(plan, default_res):
 
 PLAN = read_plan(config["plan"])
 RUNS = campaign_runs(PLAN, RES)
-CONTROL = control_id(PLAN)
 # the campaign's run folders by run id (its first preset's for the control)
 RUN_DIR = {}
 for _res, _rid in RUNS:

@@ -5,4 +5,5 @@ snakemake = globals()["snakemake"]  # injected by Snakemake (script: directive)
 write_run_table(list(snakemake.input.dambreaks), list(snakemake.input.runs),
                 snakemake.output.html, snakemake.output.tsv,
                 snakemake.input.get("campaign"), labels=snakemake.params.labels,
-                resolutions=snakemake.params.resolutions, errors=snakemake.params.errors)
+                resolutions=snakemake.params.resolutions,
+                errors=(list(snakemake.input.errors) or [None])[0])
