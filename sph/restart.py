@@ -12,6 +12,15 @@ particles are numbered after them.
 The two run files must describe the same flume and resolution: everything but the bed
 (``bed_depth``, the bed phase) must match, or the restart is refused with the keys that
 differ.
+
+``restart: {surge: regenerated, velocity_factor: F}`` imitates the study's procedure
+instead (science.md section 3; reference-implementation.md section 10): its software
+could not restart, so it rebuilt the surge from its outline in a new case, where every
+fluid density starts at the rest density and the velocity is one uniform value. Here the
+surge keeps its particles (the same outline and mass), but their densities are set to
+``rho0`` (pressure zero), their stresses, strain rates and the solvers' carried state to
+zero, and every surge particle moves at ``F`` times the surge's mass-weighted mean
+velocity along the channel (none across it). `regenerate_surge` does it.
 """
 from __future__ import annotations
 
@@ -75,10 +84,49 @@ def state_c0(attrs: dict, old_cfg: dict, state_path) -> float:
     return float(c0)
 
 
+# carried state a regenerated surge starts without (its stresses, strain rates, rates,
+# the dual integrator's start-of-step copies and averaged velocities)
+_REGENERATED_ZERO = ("txx", "txz", "tzz", "gdot", "ax", "az", "drho", "avx", "avz", "p")
+
+
+def regenerate_surge(arrays: dict, rho0: np.ndarray, factor: float) -> float:
+    """Turn the surge (fluid particles of ``arrays``, persistent arrays by name) into the
+    study's regenerated one in place (module docstring); ``rho0`` per phase. Returns the
+    uniform velocity it gave [m/s]."""
+    live = arrays["kind"] == KIND_FLUID
+    if not np.any(live):
+        raise RestartError("the state has no surge particles to regenerate")
+    m = arrays["mass"][live]
+    u = float(factor * np.sum(m * arrays["u"][live]) / np.sum(m))
+    rest = np.asarray(rho0, float)[arrays["phase"][live]]
+    for k in ("u", "u0"):
+        arrays[k][live] = u
+    for k in ("w", "w0"):
+        arrays[k][live] = 0.0
+    for k in ("rho", "rho_n"):
+        arrays[k][live] = rest
+    for k in _REGENERATED_ZERO:
+        arrays[k][live] = 0.0
+    arrays["x0"][live] = arrays["x"][live]
+    arrays["z0"][live] = arrays["z"][live]
+    return u
+
+
+def _regenerated(config: dict) -> float | None:
+    """The velocity factor of a regenerated restart, None for the default (kept)."""
+    r = config.get("restart") or {}
+    return float(r.get("velocity_factor", 1.0)) if r.get("surge") == "regenerated" else None
+
+
 def restart_sound_speed(state_path, config: dict, run):
     """``(run, choice)``: ``run`` with ``c0`` resolved for this segment
-    (`sph.soundspeed`; with ``c0: auto`` from the state's flow and the bed's depth)."""
+    (`sph.soundspeed`; with ``c0: auto`` from the state's flow, regenerated if the run
+    file says so, and the bed's depth)."""
     old_pa, _, _, _, _ = _read(state_path)
+    factor = _regenerated(config)
+    if factor is not None:
+        arrays = {k: getattr(old_pa, k) for k in PERSISTENT_FLOAT + PERSISTENT_INT}
+        regenerate_surge(arrays, run.phases.rho0, factor)
     info = layout(config["scene"], run.numerics)
     rho_b = run.phases.rho0[1] if len(run.phases) > 1 else run.phases.rho0[0]
     g_n = run.numerics.g * math.cos(math.radians(run.numerics.slope_deg))
@@ -97,6 +145,11 @@ def restart_particles(state_path, config: dict, run) -> tuple[Particles, float, 
     num = run.numerics
     remap_density(old_pa, run.phases, state_c0(attrs, old_cfg, state_path), num.c0,
                   num.gamma, num.rho_min, num.rho_max)
+    factor = _regenerated(config)
+    u_regen = None
+    if factor is not None:
+        arrays = {k: getattr(old_pa, k) for k in PERSISTENT_FLOAT + PERSISTENT_INT}
+        u_regen = regenerate_surge(arrays, run.phases.rho0, factor)
     scene = build_scene(config["scene"], run.phases, run.numerics)
     new = scene.particles
     keep = old_pa.kind != KIND_WALL                      # surge (fluid and left ones)
@@ -123,5 +176,8 @@ def restart_particles(state_path, config: dict, run) -> tuple[Particles, float, 
     pa = Particles.from_arrays(**arrays)
     info = {**info, "restart_from": str(state_path), "restart_time": t0,
             "surge_particles": ns, "bed_particles": n_b, "wall_particles": n_w}
+    if u_regen is not None:
+        info.update(restart_surge="regenerated", regenerated_velocity=u_regen,
+                    regenerated_velocity_factor=factor)
     scene.info = info
     return pa, t0, steps0, scene, attrs

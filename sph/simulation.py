@@ -221,7 +221,14 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         segment_start = t_r
         t_end = t_r + t_end
         restart_info = {"restart_from": str(restart_from), "restart_time": t_r}
+        for k in ("restart_surge", "regenerated_velocity", "regenerated_velocity_factor"):
+            if k in scene.info:
+                restart_info[k] = scene.info[k]
     else:
+        if (config.get("restart") or {}).get("surge", "kept") != "kept":
+            from .restart import RestartError
+            raise RestartError("restart.surge: regenerated needs a state to restart from "
+                               "(sph run --restart-from STATE)")
         run, sound = resolve_c0(config, run, lambda r: build_scene(
             config["scene"], r.phases, r.numerics).particles)
     ckpt, stale = None, None

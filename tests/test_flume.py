@@ -245,6 +245,36 @@ def test_restart_adds_the_bed_without_moving_the_surge(tmp_path):
     np.testing.assert_array_equal(x0[surge], ref[ids[surge]].astype(np.float32))
 
 
+def test_regenerated_restart_is_the_studys_surge(tmp_path):
+    # restart.surge: regenerated (the study's procedure): the same particles, at rest
+    # density, stress-free, all moving at velocity_factor x the surge's mass-weighted
+    # mean velocity along the channel; mass and positions unchanged
+    cfg = flume_cfg()
+    st = _to_event(cfg)
+    write_state(tmp_path / "state.nc", st.pa, st.t, st.steps, cfg)
+    fl = st.pa.by_pid("kind") == KIND_FLUID
+    m, u = st.pa.by_pid("mass")[fl], st.pa.by_pid("u")[fl]
+    mean = float(np.sum(m * u) / np.sum(m))
+    assert mean > 0.0 and np.ptp(u) > 0.1 * mean        # a developed, non-uniform surge
+    down = flume_cfg(bed_depth=0.024)
+    down["restart"] = {"surge": "regenerated", "velocity_factor": 1.5}
+    run = Run.from_config(down)
+    pa, _, _, scene, _ = restart_particles(tmp_path / "state.nc", down, run)
+    surge = (pa.kind == KIND_FLUID) & (pa.phase == 0)
+    assert np.allclose(pa.u[surge], 1.5 * mean, rtol=1e-12) and np.all(pa.w[surge] == 0.0)
+    assert np.all(pa.rho[surge] == run.phases.rho0[0]) and np.all(pa.txz[surge] == 0.0)
+    assert np.array_equal(np.sort(pa.x[surge]), np.sort(st.pa.by_pid("x")[fl]))
+    assert scene.info["regenerated_velocity"] == pytest.approx(1.5 * mean)
+    # and it runs: the record names what the restart did
+    down["time"]["t_end"] = 0.01
+    rec = run_simulation(down, tmp_path / "down", progress="none",
+                         restart_from=tmp_path / "state.nc")
+    assert rec["status"] == "completed" and rec["restart_surge"] == "regenerated"
+    # without a state to restart from, regenerated is refused
+    with pytest.raises(RestartError, match="restart-from"):
+        run_simulation(down, tmp_path / "none", progress="none")
+
+
 def test_restart_refuses_another_flume(tmp_path):
     cfg = flume_cfg()
     st, _ = _stepper(cfg)

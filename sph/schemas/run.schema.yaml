@@ -101,6 +101,14 @@ properties:
       neighbour_skin: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "Verlet skin, in h"}
       kappa: {type: number, exclusiveMinimum: 0, default: 0.001, description: "density-rate factor of eq. A.1"}
       dt_min: {type: number, exclusiveMinimum: 0, default: 1.0e-9, description: "time-step floor [s]: below it the run fails"}
+  restart:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "how a downstream segment (sph run --restart-from) takes the surge over from the state (sph/restart.py)"
+    properties:
+      surge: {enum: [kept, regenerated], default: kept, description: "kept: every surge particle as the state left it (positions, velocities, densities, stresses); regenerated: the study's procedure (science.md section 3), which rebuilt the surge in a new DualSPHysics case: the same particles at rest density (zero pressure), no stress, and one uniform velocity along the channel, velocity_factor times the surge's mean, left to re-develop"}
+      velocity_factor: {type: number, exclusiveMinimum: 0, maximum: 10, default: 1.0, description: "regenerated: the uniform velocity over the surge's mass-weighted mean velocity along the channel at the restart"}
   time:
     type: object
     additionalProperties: false

@@ -231,9 +231,13 @@ def downstream_run(wildcards):
     row = RUN_ROWS[wildcards.run_id]
     bed = {**config["bed"], "tau_y": float(row["tau_y_b"])}
     bed.setdefault("name", "bed")
-    return _base_run(f"{wildcards.run_id}-{wildcards.res}", wildcards.res,
-                     float(row["h_b_mm"]) / 1000.0, [dict(config["surge"]), bed],
-                     dict(config["downstream"]))
+    time = dict(config["downstream"])
+    restart = time.pop("restart", None)     # the run file's own key, not time's
+    run = _base_run(f"{wildcards.run_id}-{wildcards.res}", wildcards.res,
+                    float(row["h_b_mm"]) / 1000.0, [dict(config["surge"]), bed], time)
+    if restart:
+        run["restart"] = dict(restart)
+    return run
 
 
 def check_run_files(plan_file, rows, run_file):

@@ -91,6 +91,13 @@ properties:
     properties:
       t_end: {type: number, exclusiveMinimum: 0, maximum: 1.0e+4, description: "[s] on the segment clock"}
       checkpoint_interval: {type: number, exclusiveMinimum: 0, description: "wall seconds between checkpoints (default 600)"}
+      restart:
+        type: object
+        additionalProperties: false
+        description: "how the downstream segments take the surge over from the dam break (the run file's restart key; default: kept as the state left it); surge: regenerated imitates the study's rebuilt surge (README \"The control against the study's timeline\")"
+        properties:
+          surge: {enum: [kept, regenerated]}
+          velocity_factor: {type: number, exclusiveMinimum: 0, maximum: 10}
   output_interval: {type: number, exclusiveMinimum: 0, default: 0.05, description: "frame interval [s]"}
   sensitivity_film_plan: {type: string, description: "the sensitivity campaign's exact-solution group (TSV, same columns; default config/plans/sensitivity_film.tsv): the steady capped-HB film of config/sensitivity/film.yaml"}
   backend: {enum: [cpu, cuda], default: cpu, description: "where every simulation rule (dambreak, downstream, sensitivity_run, sensitivity_film_run) steps: cpu (numba threads) or cuda (an NVIDIA GPU, pip install -e '.[gpu]'); cuda puts backend: cuda in the run files (a dam break of its own: its hash changes) and requests one GPU per simulation job (resource gpu, the SLURM profile's --gpus)"}
