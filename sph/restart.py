@@ -125,8 +125,14 @@ def restart_sound_speed(state_path, config: dict, run):
     old_pa, _, _, _, _ = _read(state_path)
     factor = _regenerated(config)
     if factor is not None:
+        # c0 from the regenerated velocities but the state's pressures: the rest-density
+        # start has none, yet the flow builds its hydrostatic pressure within a few
+        # acoustic periods, which c0 must carry (else auto would take Mach alone)
         arrays = {k: getattr(old_pa, k) for k in PERSISTENT_FLOAT + PERSISTENT_INT}
+        kept = {k: arrays[k].copy() for k in ("rho", "p", "rho_n")}
         regenerate_surge(arrays, run.phases.rho0, factor)
+        for k, v in kept.items():
+            arrays[k][:] = v
     info = layout(config["scene"], run.numerics)
     rho_b = run.phases.rho0[1] if len(run.phases) > 1 else run.phases.rho0[0]
     g_n = run.numerics.g * math.cos(math.radians(run.numerics.slope_deg))

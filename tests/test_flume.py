@@ -19,7 +19,7 @@ from sph.config import Run, validate
 from sph.integrate import Stepper
 from sph.io import write_state
 from sph.particles import KIND_FLUID, PERSISTENT_FLOAT, PERSISTENT_INT, Particles
-from sph.restart import RestartError, restart_particles
+from sph.restart import RestartError, restart_particles, restart_sound_speed
 from sph.scenes import build_scene
 from sph.simulation import ResumeError, run_simulation
 
@@ -265,6 +265,14 @@ def test_regenerated_restart_is_the_studys_surge(tmp_path):
     assert np.all(pa.rho[surge] == run.phases.rho0[0]) and np.all(pa.txz[surge] == 0.0)
     assert np.array_equal(np.sort(pa.x[surge]), np.sort(st.pa.by_pid("x")[fl]))
     assert scene.info["regenerated_velocity"] == pytest.approx(1.5 * mean)
+    # c0: auto takes the state's pressures, not the rest-density start's zero (which
+    # would leave only the Mach bound, a c0 far below the hydrostatic one's)
+    kept = flume_cfg(bed_depth=0.024)
+    kept["numerics"]["c0"] = down["numerics"]["c0"] = "auto"
+    down["restart"]["velocity_factor"] = 1.0
+    c_kept = restart_sound_speed(tmp_path / "state.nc", kept, Run.from_config(kept))[0]
+    c_regen = restart_sound_speed(tmp_path / "state.nc", down, Run.from_config(down))[0]
+    assert c_regen.numerics.c0 == pytest.approx(c_kept.numerics.c0)
     # and it runs: the record names what the restart did
     down["time"]["t_end"] = 0.01
     rec = run_simulation(down, tmp_path / "down", progress="none",
