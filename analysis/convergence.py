@@ -40,21 +40,27 @@ from .ncio import provenance, write_dataset
 QUANTITIES = ("h_s", "U_s", "Fr", "tau_interface", "G_d", "Gamma", "reach", "reach_ratio",
               "bed_momentum_fraction_mean", "mean_velocity_ratio_mean",
               "moving_volume_at_reach", "entrainment_rate_window")
-# the combined front on the segment clock at the study's observation times and the end
+# numbers of a bed run only (the control's are NaN here: its G_d, say, is a placeholder
+# bed strength over its own stress)
+BED_ONLY = ("G_d", "Gamma", "reach_ratio", "bed_momentum_fraction_mean",
+            "mean_velocity_ratio_mean", "entrainment_rate_window")
+# the combined front's travel since the segment began, at the study's observation times
+# and the end (the travel, not the position: the position passes through 0 at the bed's
+# edge about t = 2 s, where a relative error means nothing)
 FRONT_TIMES = (2.0, 4.0, 8.0, 10.0)
 ASSUMED_ORDER = 1.0
 
 
-def front_at(ds: xr.Dataset, t: float) -> np.ndarray:
-    """Each run's combined front ``x_front_flow`` at segment time ``t`` (linear between
-    frames; NaN where the run has no frame that late)."""
+def front_travel(ds: xr.Dataset, t: float) -> np.ndarray:
+    """Each run's combined front ``x_front_flow`` at segment time ``t`` less its position
+    at t = 0 (linear between frames; NaN where the run has no frame that late)."""
     out = []
     for run in ds["run"].values:
         ts = ds["t_segment"].values.astype(float)
         xf = ds["x_front_flow"].sel(run=run).values.astype(float)
         ok = np.isfinite(xf)
-        out.append(float(np.interp(t, ts[ok], xf[ok])) if ok.any() and
-                   ts[ok][0] <= t <= ts[ok][-1] else np.nan)
+        out.append(float(np.interp(t, ts[ok], xf[ok]) - np.interp(0.0, ts[ok], xf[ok]))
+                   if ok.any() and ts[ok][0] <= 0.0 and t <= ts[ok][-1] else np.nan)
     return np.array(out)
 
 
@@ -86,14 +92,16 @@ def stack(campaigns: dict[str, xr.Dataset], arrivals: dict[str, float] | None = 
                         coords="minimal", compat="override", join="override")
         out[q] = var.transpose("run", "resolution", ...).assign_coords(
             resolution=out["resolution"]).reset_coords(drop=True)
+        if q in BED_ONLY:
+            out[q] = out[q].where(out["h_b"] > 0)
         out[q].attrs = dict(campaigns[names[0]][q].attrs)
         out[q].attrs.pop("sampling", None)
     for t in FRONT_TIMES:
-        name = f"front_at_{t:g}s"
+        name = f"front_travel_{t:g}s"
         out[name] = (("run", "resolution"),
-                     np.stack([front_at(campaigns[k], t) for k in names], axis=1),
-                     {"units": "m", "long_name": f"combined flow front at t = {t:g} s on "
-                      "the segment clock"})
+                     np.stack([front_travel(campaigns[k], t) for k in names], axis=1),
+                     {"units": "m", "long_name": f"combined flow front's travel from t = 0 "
+                      f"to t = {t:g} s on the segment clock"})
     out["regime"] = (("run", "resolution"),
                      np.stack([campaigns[k]["regime"].values for k in names], axis=1),
                      {k: v for k, v in c0["regime"].attrs.items()})
@@ -191,10 +199,11 @@ def convergence(campaigns: dict[str, str | Path], arrivals: dict[str, float] | N
 
 def error_table(ds: xr.Dataset) -> pd.DataFrame:
     """One row per (quantity, preset): the largest relative error estimate over the runs
-    (and thresholds, windows), the run it comes from, the order used, and how many values
-    it is over."""
+    (and thresholds, windows), the run it comes from, the largest absolute error (in the
+    quantity's units: the one to read where a value is near zero), the order used, and
+    how many values it is over."""
     rows = []
-    for q in list(QUANTITIES) + [f"front_at_{t:g}s" for t in FRONT_TIMES] + \
+    for q in list(QUANTITIES) + [f"front_travel_{t:g}s" for t in FRONT_TIMES] + \
             ["dambreak_arrival"]:
         if f"{q}_relative_error" not in ds:
             continue
@@ -212,10 +221,13 @@ def error_table(ds: xr.Dataset) -> pd.DataFrame:
             o = order.values.ravel()
             rows.append({"quantity": q, "preset": str(res),
                          "relative_error": float(vals[k]), "worst_run": run,
+                         "error_max": float(np.nanmax(ds[f"{q}_error"].sel(
+                             resolution=res).values)),
+                         "units": ds[q].attrs.get("units", ""),
                          "order": float(np.nanmedian(o)) if np.isfinite(o).any()
                          else np.nan, "values": int(ok.sum())})
     return pd.DataFrame(rows, columns=["quantity", "preset", "relative_error", "worst_run",
-                                       "order", "values"])
+                                       "error_max", "units", "order", "values"])
 
 
 def write_convergence(campaigns: dict[str, str | Path], out_nc: str | Path,
@@ -235,9 +247,10 @@ def write_error_table(df: pd.DataFrame, path: str | Path, ds: xr.Dataset) -> Non
     presets = ", ".join(f"{r} (dp {1000 * d:g} mm)" for r, d in
                         zip(ds["resolution"].values, ds["dp"].values, strict=True))
     head = ("# Estimated discretisation error of each campaign number per preset: the "
-            "largest relative error\n# |f - f_R| / |f_R| over the convergence plan's runs "
-            "(analysis/convergence.py), from\n# python -m analysis convergence "
-            f"({ds.attrs.get('date_created', '')}; presets {presets};\n# code "
+            "largest relative error\n# |f - f_R| / |f_R| over the runs "
+            f"{', '.join(map(str, ds['run'].values))} (analysis/convergence.py), from\n# "
+            f"python -m analysis convergence ({ds.attrs.get('date_created', '')}; presets "
+            f"{presets};\n# code "
             f"{ds.attrs.get('code_version', '')}). With two presets the order is assumed "
             "1 (module docstring).\n")
     path = Path(path)

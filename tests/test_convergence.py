@@ -74,7 +74,9 @@ def test_two_presets_error_is_twice_the_difference_at_coarse(tmp_path):
     assert g["G_d_error"].values == pytest.approx([0.2 * base, 0.1 * base])
     assert ds["entrainment_rate_window_relative_error"].dims == (
         "run", "threshold", "window", "resolution")
-    assert float(ds["front_at_4s_richardson"].sel(run="control")) == pytest.approx(0.1 / 1.0)
+    # the front's travel by t = 4 s: (0.1 + 0.08) (1 + 0.05 dp[mm]) -> 0.18
+    assert float(ds["front_travel_4s_richardson"].sel(run="control")) == pytest.approx(0.18)
+    assert np.isnan(ds["G_d"].sel(run="control")).all()        # a bed number: NaN there
     assert list(ds["regime_agrees"].values) == [1, 1, 0]
     assert float(ds["dambreak_arrival_richardson"]) == pytest.approx(2.41)
     table = error_table(ds)

@@ -15,7 +15,7 @@ from . import colours, new_figure, no_data
 FIGURE_QUANTITIES = ("h_s", "U_s", "tau_interface", "G_d", "Gamma", "reach", "reach_ratio",
                      "bed_momentum_fraction_mean", "moving_volume_at_reach",
                      "entrainment_rate_window", "fronts", "dambreak_arrival")
-FRONTS = ("front_at_2s", "front_at_4s", "front_at_8s", "front_at_10s")
+FRONTS = ("front_travel_2s", "front_travel_4s", "front_travel_8s", "front_travel_10s")
 
 
 def _series(ds: xr.Dataset, q: str):
@@ -43,7 +43,7 @@ def convergence_figure(ds: xr.Dataset, quantity: str):
     dp_mm = 1000 * ds["dp"].values.astype(float)
     names = list(FRONTS) if quantity == "fronts" else [quantity]
     fig, ax = new_figure(figsize=(6.0, 4.2))
-    lines = [(f"{n[len('front_at_'):]}: {lab}" if quantity == "fronts" else lab, y, fr)
+    lines = [(f"{n[len('front_travel_'):]}: {lab}" if quantity == "fronts" else lab, y, fr)
              for n in names if n in ds for lab, y, fr in _series(ds, n)]
     lines = [ln for ln in lines if np.isfinite(ln[1]).any()]
     if not lines:
@@ -59,7 +59,8 @@ def convergence_figure(ds: xr.Dataset, quantity: str):
     ax.set_xlabel("particle spacing dp [mm] (hollow: Richardson estimate at dp = 0)")
     attrs = ds[names[0]].attrs if names[0] in ds else {}
     ax.set_ylabel(f"{attrs.get('long_name', quantity)} [{attrs.get('units', '')}]"
-                  if quantity != "fronts" else "combined front x [m]", fontsize=8)
+                  if quantity != "fronts" else "combined front's travel since t = 0 [m]",
+                  fontsize=8)
     if len(lines) <= 12 and lines:
         ax.legend(fontsize=6, loc="best")
     presets = ", ".join(f"{r} {d:g} mm" for r, d in zip(ds["resolution"].values, dp_mm,
