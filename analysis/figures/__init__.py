@@ -65,6 +65,21 @@ def subtitle(attrs: dict, resolution: str | None = None) -> str:
     return ", ".join(parts)
 
 
+def save_figure(fig, out) -> None:
+    """Write ``fig`` to ``out`` under a temporary name renamed into place (Snakemake never
+    sees half a file), and close it."""
+    from pathlib import Path
+    out = Path(out)
+    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
+    try:
+        fig.savefig(tmp)
+        tmp.replace(out)
+    finally:
+        plt.close(fig)
+        if tmp.exists():
+            tmp.unlink()
+
+
 def finish(fig, title: str, attrs: dict, resolution: str | None = None):
     fig.suptitle(f"{title}\n{subtitle(attrs, resolution)}", fontsize=9)
     return fig

@@ -136,9 +136,16 @@ def make(spec: FigureSpec, out: str | Path, campaign: str | Path | None = None,
          records: dict[str, str | Path] | None = None, plan: pd.DataFrame | None = None,
          resolution: str | None = None) -> Path:
     """Draw ``spec`` from its input files and save it to ``out`` (written atomically)."""
-    import matplotlib.pyplot as plt
-
-    from . import animations, fronts, phase_diagrams, profiles, rheology, snapshots, transfer
+    from . import (
+        animations,
+        fronts,
+        phase_diagrams,
+        profiles,
+        rheology,
+        save_figure,
+        snapshots,
+        transfer,
+    )
 
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -192,14 +199,7 @@ def make(spec: FigureSpec, out: str | Path, campaign: str | Path | None = None,
                                                       resolution=resolution)
         else:
             raise ValueError(f"unknown figure family {spec.family!r}")
-    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
-    try:
-        fig.savefig(tmp)
-        tmp.replace(out)
-    finally:
-        plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
+    save_figure(fig, out)
     return out
 
 

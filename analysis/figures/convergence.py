@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import colours, new_figure, no_data
+from . import colours, new_figure, no_data, save_figure
 
 # the figure per quantity (file stem = the quantity's name)
 FIGURE_QUANTITIES = ("h_s", "U_s", "tau_interface", "G_d", "Gamma", "reach", "reach_ratio",
@@ -73,17 +73,8 @@ def convergence_figure(ds: xr.Dataset, quantity: str):
 
 def draw(quantity: str, nc_path, out_path) -> None:
     """Draw `convergence_figure` of ``nc_path`` into ``out_path`` (written atomically)."""
-    import matplotlib.pyplot as plt
-
     out = Path(out_path)
     out.parent.mkdir(parents=True, exist_ok=True)
     with xr.open_dataset(nc_path, decode_timedelta=False) as ds:
         fig = convergence_figure(ds.load(), quantity)
-    tmp = out.with_name(f".{out.stem}.tmp{out.suffix}")
-    try:
-        fig.savefig(tmp)
-        tmp.replace(out)
-    finally:
-        plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
+    save_figure(fig, out)
