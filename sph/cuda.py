@@ -118,7 +118,8 @@ class _Kernels:
                            (integrate.shift_density, ()),
                            (integrate.apply_shift_density, ()),
                            (equations.gradient_pass, ()), (equations.transpose_viscosity, ()),
-                           (equations.force_pass, ()), (implicit.visc_gradient, ()),
+                           (equations.force_pass, ()), (implicit.visc_pairs, ()),
+                           (implicit.visc_gradient, ()),
                            (implicit.visc_apply, ()), (implicit.cg_direction, ()),
                            (neighbours.cell_keys, ()), (neighbours.build_list, ()),
                            (particles.gather, ())):
@@ -315,6 +316,7 @@ class CudaViscousSolver:
         # the option as given (auto: block-Jacobi here, the cuda backend's only one)
         self.preconditioner = st.num.viscous_preconditioner
         self.amg_solves = 0
+        self._pairs = None
 
     @property
     def product_out(self):
@@ -322,18 +324,31 @@ class CudaViscousSolver:
         return self.a.qu, self.a.qw
 
 
-    def _product(self, st, pu, pw, out_u, out_w, dt, diag: bool = False) -> None:
-        d, num, g, nl, a = st.d, st.num, st.grid, st.nl, self.a
+    def pairs(self, st) -> tuple:
+        """`sph.implicit.ViscousSolver.pairs` on the device."""
+        d, num, g, nl = st.d, st.num, st.grid, st.nl
+        shape = nl.nbr.shape
+        if self._pairs is None or self._pairs[0].shape != shape:
+            cu = st.cuda
+            self._pairs = (cu.to_device(np.zeros(shape, dtype=np.int32)),
+                           *(cu.to_device(np.zeros(shape)) for _ in range(5)),
+                           cu.to_device(np.zeros(shape[0], dtype=np.int32)))
         n = nl.n_active
-        st.launch(st.k.row["visc_gradient"], n, n, d.x, d.z, pu, pw, d.kind, d.vol, d.wnx,
-                  d.wnz, d.wd, nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx,
-                  num.wall_beta_max, st.stress_viscosity, d.binv, st.morris, a.t00, a.t01,
-                  a.t10, a.t11, diag, d.mu, d.muw, d.mass, d.cx, d.cz, dt, a.d00, a.d01,
-                  a.d11)
-        st.launch(st.k.row["visc_apply"], n, n, d.x, d.z, pu, pw, d.kind, d.vol, d.mass,
-                  d.wnx, d.wnz, d.wd, nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx,
-                  num.wall_beta_max, d.mu, d.muw, d.binv, st.morris, a.t00, a.t01, a.t10,
-                  a.t11, d.cx, d.cz, dt, out_u, out_w)
+        st.launch(st.k.row["visc_pairs"], n, n, d.x, d.z, d.kind, d.vol, d.wnx, d.wnz,
+                  d.wd, nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
+                  d.mu, d.muw, d.binv, *self._pairs)
+        return self._pairs
+
+    def _product(self, st, pu, pw, out_u, out_w, dt, diag: bool = False) -> None:
+        d, a = st.d, self.a
+        n = st.nl.n_active
+        pj, pdx, pdz, pf, pvf, pmf, pn = self._pairs
+        st.launch(st.k.row["visc_gradient"], n, n, pu, pw, d.kind, d.vol, pj, pdx, pdz, pf,
+                  pvf, pmf, pn, st.stress_viscosity, d.binv, st.morris, a.t00, a.t01,
+                  a.t10, a.t11, diag, d.mass, d.cx, d.cz, dt, a.d00, a.d01, a.d11)
+        st.launch(st.k.row["visc_apply"], n, n, pu, pw, d.kind, d.vol, d.mass, pj, pdx,
+                  pdz, pf, pmf, pn, st.morris, a.t00, a.t01, a.t10, a.t11, d.cx, d.cz, dt,
+                  out_u, out_w)
 
     def _cg_update(self, st, n, alpha):
         d, a = st.d, self.a
@@ -348,6 +363,7 @@ class CudaViscousSolver:
         d, nl, a, k = st.d, st.nl, self.a, st.k
         n = nl.n_active
         b = _blocks(d.n)
+        self.pairs(st)
         k.rhs[b, TPB](d.n, d.kind, d.mass, a.vu, a.vw, a.bu, a.bw)
         if st.moving_walls:
             k.wall_velocity[b, TPB](d.n, d.kind, d.u, d.w, a.pu, a.pw)

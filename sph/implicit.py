@@ -69,13 +69,56 @@ BLOCK = 256
 
 
 @kernel(parallel=True)
-def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, periodic,
-                  lx, beta_max, mus, binv, morris, t00, t01, t10, t11,
-                  diag, mu, muw, mass, cx, cz, dt, d00, d01, d11):
+def visc_pairs(n, x, z, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, periodic, lx, beta_max,
+               mu, muw, binv, pj, pdx, pdz, pf, pvf, pmf, pn):
+    """The pair data of the viscous operator at the frozen state of a solve, per fluid
+    row ``i`` (the neighbour list's order, pairs within ``2h``): the neighbour slot
+    ``pj``, ``r_i - r_j`` (``pdx, pdz``), the kernel factor ``F_ij`` (``pf``), the
+    gradient weight ``pvf`` (``V_j F_ij``, or ``V_b beta F_ij`` for a wall) and the Morris
+    coefficient ``pmf`` (`morris_pair`, `morris_wall_pair`); ``pn`` the row's count.
+    Every product of the solve reads them instead of recomputing distances, kernels,
+    mirror factors and pair viscosities: the same numbers, so the same sums."""
+    r2max = 4.0 * h * h
+    vb = dp * dp
+    for i in prange(n):
+        c = 0
+        if kind[i] == KIND_FLUID:
+            xi = x[i]
+            zi = z[i]
+            bi = binv[i]
+            mi = mu[i]
+            for k in range(nn[i]):
+                j = nbr[i, k]
+                dx = min_image(xi - x[j], periodic, lx)
+                dz = zi - z[j]
+                r2 = dx * dx + dz * dz
+                if r2 >= r2max:
+                    continue
+                f = wendland_f(math.sqrt(r2), h)
+                pj[i, c] = j
+                pdx[i, c] = dx
+                pdz[i, c] = dz
+                pf[i, c] = f
+                if kind[j] == KIND_FLUID:
+                    vj = vol[j]
+                    pvf[i, c] = vj * f
+                    pmf[i, c] = morris_pair(pair_volume(vj, bi, binv[j]), mi, mu[j], f)
+                else:
+                    beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
+                    pvf[i, c] = vb * f * beta
+                    pmf[i, c] = morris_wall_pair(vb * bi, mi, muw[i], beta, f)
+                c += 1
+        pn[i] = c
+
+
+@kernel(parallel=True)
+def visc_gradient(n, pu, pw, kind, vol, pj, pdx, pdz, pf, pvf, pmf, pn, mus, binv, morris,
+                  t00, t01, t10, t11, diag, mass, cx, cz, dt, d00, d01, d11):
     """Per fluid particle, the stress-like tensor ``T_i = (1/b_i) mus_i G_i^T``
     (``hybrid``, ``mus`` the transpose part's viscosity ``mut``) or ``(1/b_i) mus_i (G_i +
     G_i^T)`` (``stress``, ``mus = mu``) of the velocity field ``(pu, pw)``; wall slots
-    hold the wall velocities (zero for the homogeneous product).
+    hold the wall velocities (zero for the homogeneous product). The pairs are those of
+    `visc_pairs`.
 
     With ``diag`` the same neighbour loop also writes the inverse of the 2x2 diagonal
     block of ``M + dt K`` (the preconditioner; once per solve). Particle ``k``'s gradient
@@ -83,8 +126,6 @@ def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, peri
     and ``c_ii = -(sum_j V_j grad W_ij + c_i)``, so the stress part adds ``sum_k V_k
     mus_k / b_k^2 c_ki (x) c_ki`` (``hybrid``; plus ``|c_ki|^2 I`` for ``stress``) to the
     Morris diagonal ``sum_j k_ij I``."""
-    r2max = 4.0 * h * h
-    vb = dp * dp
     for i in prange(n):
         if kind[i] != KIND_FLUID:
             if diag:
@@ -92,13 +133,10 @@ def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, peri
                 d01[i] = 0.0
                 d11[i] = 0.0
             continue
-        xi = x[i]
-        zi = z[i]
         ui = pu[i]
         wi = pw[i]
         bi = binv[i]
         vi = vol[i]
-        mi = mu[i]
         g00 = 0.0
         g01 = 0.0
         g10 = 0.0
@@ -109,33 +147,23 @@ def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, peri
         k00 = 0.0
         k01 = 0.0
         k11 = 0.0
-        for k in range(nn[i]):
-            j = nbr[i, k]
-            dx = min_image(xi - x[j], periodic, lx)
-            dz = zi - z[j]
-            r2 = dx * dx + dz * dz
-            if r2 >= r2max:
-                continue
-            f = wendland_f(math.sqrt(r2), h)
-            if kind[j] == KIND_FLUID:
-                vj = vol[j]
-                vf = vj * f
-                if diag:
+        for k in range(pn[i]):
+            j = pj[i, k]
+            dx = pdx[i, k]
+            dz = pdz[i, k]
+            vf = pvf[i, k]
+            if diag:
+                if morris:
+                    dm -= vi * pmf[i, k]
+                if kind[j] == KIND_FLUID:
                     bj = binv[j]
-                    if morris:
-                        dm -= vi * morris_pair(pair_volume(vj, bi, bj), mi, mu[j], f)
                     sx += vf * dx
                     sz += vf * dz
                     # c_ji = V_i grad W_ji = -V_i grad W_ij
-                    wgt = vf * f * mus[j] * bj * bj * vi * vi
+                    wgt = vf * pf[i, k] * mus[j] * bj * bj * vi * vi
                     k00 += wgt * dx * dx
                     k01 += wgt * dx * dz
                     k11 += wgt * dz * dz
-            else:
-                beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                vf = vb * f * beta
-                if diag and morris:
-                    dm -= vi * morris_wall_pair(vb * bi, mi, muw[i], beta, f)
             du = pu[j] - ui
             dw = pw[j] - wi
             g00 += vf * du * dx
@@ -174,53 +202,34 @@ def visc_gradient(n, x, z, pu, pw, kind, vol, wnx, wnz, wd, nbr, nn, h, dp, peri
 
 
 @kernel(parallel=True)
-def visc_apply(n, x, z, pu, pw, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, periodic,
-               lx, beta_max, mu, muw, binv, morris, t00, t01, t10, t11, cx, cz, dt,
-               qu, qw):
+def visc_apply(n, pu, pw, kind, vol, mass, pj, pdx, pdz, pf, pmf, pn, morris, t00, t01,
+               t10, t11, cx, cz, dt, qu, qw):
     """``q_i = m_i p_i - dt V_i acc_i(p)`` for fluid rows (0 elsewhere), where ``acc_i`` is
-    the viscous sum of `sph.equations.force_pass` (before the division by ``rho_i``)."""
-    r2max = 4.0 * h * h
-    vb = dp * dp
+    the viscous sum of `sph.equations.force_pass` (before the division by ``rho_i``), over
+    the pairs of `visc_pairs`."""
     for i in prange(n):
         if kind[i] != KIND_FLUID:
             qu[i] = 0.0
             qw[i] = 0.0
             continue
-        xi = x[i]
-        zi = z[i]
         ui = pu[i]
         wi = pw[i]
-        mi = mu[i]
-        bi = binv[i]
         s00 = t00[i]
         s01 = t01[i]
         s10 = t10[i]
         s11 = t11[i]
         axi = 0.0
         azi = 0.0
-        for k in range(nn[i]):
-            j = nbr[i, k]
-            dx = min_image(xi - x[j], periodic, lx)
-            dz = zi - z[j]
-            r2 = dx * dx + dz * dz
-            if r2 >= r2max:
-                continue
-            f = wendland_f(math.sqrt(r2), h)
-            gwx = f * dx
-            gwz = f * dz
+        for k in range(pn[i]):
+            j = pj[i, k]
             if kind[j] == KIND_FLUID:
-                vj = vol[j]
-                sx_, sz_ = stress_pair(vj, s00 + t00[j], s01 + t01[j], s10 + t10[j],
-                                       s11 + t11[j], gwx, gwz)
+                f = pf[i, k]
+                sx_, sz_ = stress_pair(vol[j], s00 + t00[j], s01 + t01[j], s10 + t10[j],
+                                       s11 + t11[j], f * pdx[i, k], f * pdz[i, k])
                 axi += sx_
                 azi += sz_
-                if morris:
-                    mf = morris_pair(pair_volume(vj, bi, binv[j]), mi, mu[j], f)
-                    axi += mf * (ui - pu[j])
-                    azi += mf * (wi - pw[j])
-            elif morris:
-                beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                mf = morris_wall_pair(vb * bi, mi, muw[i], beta, f)
+            if morris:
+                mf = pmf[i, k]
                 axi += mf * (ui - pu[j])
                 azi += mf * (wi - pw[j])
         axi += s00 * cx[i] + s01 * cz[i]
@@ -380,38 +389,25 @@ def start_advection(n, kind, u, w, us, ws, du, dw):
 
 
 @kernel(parallel=True)
-def morris_rows(n, x, z, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, periodic, lx,
-                beta_max, mu, muw, binv, dt, d00, d01, d11, cols, vals, cnt):
+def morris_rows(n, kind, pj, pmf, pn, dt, vol, d00, d01, d11, cols, vals, cnt):
     """The rows of the scalar matrix that preconditions the solve with algebraic
     multigrid (`AMGPreconditioner`): the Morris part of ``M + dt K`` (one ring, the same
-    for both velocity components), with the mean of the exact 2x2 diagonal block
-    (stress part included, from the block-Jacobi inverse ``d``) on the diagonal. Row
-    ``i`` (a fluid slot) lists its fluid neighbours' slots in ``cols[i, :cnt[i]]`` and
-    the diagonal last."""
-    r2max = 4.0 * h * h
+    for both velocity components; the pairs of `visc_pairs`), with the mean of the exact
+    2x2 diagonal block (stress part included, from the block-Jacobi inverse ``d``) on the
+    diagonal. Row ``i`` (a fluid slot) lists its fluid neighbours' slots in ``cols[i,
+    :cnt[i]]`` and the diagonal last."""
     for i in prange(n):
         if kind[i] != KIND_FLUID:
             cnt[i] = 0
             continue
-        xi = x[i]
-        zi = z[i]
-        bi = binv[i]
         vi = vol[i]
-        mi = mu[i]
         c = 0
-        for k in range(nn[i]):
-            j = nbr[i, k]
+        for k in range(pn[i]):
+            j = pj[i, k]
             if kind[j] != KIND_FLUID:
                 continue
-            dx = min_image(xi - x[j], periodic, lx)
-            dz = zi - z[j]
-            r2 = dx * dx + dz * dz
-            if r2 >= r2max:
-                continue
-            f = wendland_f(math.sqrt(r2), h)
-            mf = morris_pair(pair_volume(vol[j], bi, binv[j]), mi, mu[j], f)
             cols[i, c] = j
-            vals[i, c] = dt * vi * mf
+            vals[i, c] = dt * vi * pmf[i, k]
             c += 1
         det = d00[i] * d11[i] - d01[i] * d01[i]
         cols[i, c] = i
@@ -422,68 +418,92 @@ def morris_rows(n, x, z, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, periodic
 PRECONDITIONERS = ("block-jacobi", "amg", "auto")
 
 
-@kernel
+@kernel(parallel=True)
 def v_cycle(nlev, size, aoff, aptr, aind, adat, poff, pptr, pind, pdat, cinv, boff, b, x,
             r):
     """One multigrid V-cycle for ``A x = b`` from ``x = 0``, two right-hand sides (the
-    columns of ``b``), on a hierarchy of CSR matrices concatenated level by level:
-    forward Gauss-Seidel before the coarse correction, backward after (the same sweeps
-    as pyamg's ``gauss_seidel``), restriction ``P^T``, prolongation ``P``, a dense inverse
-    on the coarsest level. ``b``, ``x``, ``r`` hold every level's vectors at rows
-    ``boff[l]:boff[l] + size[l]``; level 0's ``b`` is the input, its ``x`` the output."""
+    rows of ``b``, one per velocity component, each cycled by its own thread), on a
+    hierarchy of CSR matrices concatenated level by level: forward Gauss-Seidel before
+    the coarse correction, backward after (the same sweeps as pyamg's ``gauss_seidel``),
+    restriction ``P^T``, prolongation ``P``, a dense inverse on the coarsest level.
+    ``b``, ``x``, ``r`` hold every level's vectors at columns ``boff[l]:boff[l] +
+    size[l]``; level 0's ``b`` is the input, its ``x`` the output. The two cycles share
+    nothing but the matrices, so the result does not depend on the thread count."""
+    for c in prange(2):
+        _v_cycle_one(nlev, size, aoff, aptr, aind, adat, poff, pptr, pind, pdat, cinv,
+                     boff, b[c], x[c], r[c])
+
+
+@formula
+def _v_cycle_one(nlev, size, aoff, aptr, aind, adat, poff, pptr, pind, pdat, cinv, boff,
+                 b, x, r):
+    """`v_cycle` for one right-hand side."""
     for lev in range(nlev - 1):
         o, n = boff[lev], size[lev]
         ao, po = aoff[lev], poff[lev]
-        for c in range(2):
-            for i in range(n):
-                x[o + i, c] = 0.0
-            for i in range(n):                       # forward Gauss-Seidel
-                s = b[o + i, c]
-                d = 0.0
-                for k in range(aptr[ao + i], aptr[ao + i + 1]):
-                    j = aind[k]
-                    if j == i:
-                        d = adat[k]
-                    else:
-                        s -= adat[k] * x[o + j, c]
-                x[o + i, c] = s / d
-            for i in range(n):                       # residual
-                s = b[o + i, c]
-                for k in range(aptr[ao + i], aptr[ao + i + 1]):
-                    s -= adat[k] * x[o + aind[k], c]
-                r[o + i, c] = s
-            oc = boff[lev + 1]
-            for i in range(size[lev + 1]):
-                b[oc + i, c] = 0.0
-            for i in range(n):                       # restriction P^T r
-                for k in range(pptr[po + i], pptr[po + i + 1]):
-                    b[oc + pind[k], c] += pdat[k] * r[o + i, c]
+        for i in range(n):
+            x[o + i] = 0.0
+        for i in range(n):                           # forward Gauss-Seidel
+            s = b[o + i]
+            d = 0.0
+            for k in range(aptr[ao + i], aptr[ao + i + 1]):
+                j = aind[k]
+                if j == i:
+                    d = adat[k]
+                else:
+                    s -= adat[k] * x[o + j]
+            x[o + i] = s / d
+        for i in range(n):                           # residual
+            s = b[o + i]
+            for k in range(aptr[ao + i], aptr[ao + i + 1]):
+                s -= adat[k] * x[o + aind[k]]
+            r[o + i] = s
+        oc = boff[lev + 1]
+        for i in range(size[lev + 1]):
+            b[oc + i] = 0.0
+        for i in range(n):                           # restriction P^T r
+            for k in range(pptr[po + i], pptr[po + i + 1]):
+                b[oc + pind[k]] += pdat[k] * r[o + i]
     lc = nlev - 1
     oc, nc = boff[lc], size[lc]
-    for c in range(2):                               # coarsest level: dense inverse
-        for i in range(nc):
-            s = 0.0
-            for j in range(nc):
-                s += cinv[i, j] * b[oc + j, c]
-            x[oc + i, c] = s
+    for i in range(nc):                              # coarsest level: dense inverse
+        s = 0.0
+        for j in range(nc):
+            s += cinv[i, j] * b[oc + j]
+        x[oc + i] = s
     for lev in range(nlev - 2, -1, -1):
         o, n = boff[lev], size[lev]
         ao, po = aoff[lev], poff[lev]
         oc = boff[lev + 1]
-        for c in range(2):
-            for i in range(n):                       # prolongation x += P x_c
-                for k in range(pptr[po + i], pptr[po + i + 1]):
-                    x[o + i, c] += pdat[k] * x[oc + pind[k], c]
-            for i in range(n - 1, -1, -1):           # backward Gauss-Seidel
-                s = b[o + i, c]
-                d = 0.0
-                for k in range(aptr[ao + i], aptr[ao + i + 1]):
-                    j = aind[k]
-                    if j == i:
-                        d = adat[k]
-                    else:
-                        s -= adat[k] * x[o + j, c]
-                x[o + i, c] = s / d
+        for i in range(n):                           # prolongation x += P x_c
+            for k in range(pptr[po + i], pptr[po + i + 1]):
+                x[o + i] += pdat[k] * x[oc + pind[k]]
+        for i in range(n - 1, -1, -1):               # backward Gauss-Seidel
+            s = b[o + i]
+            d = 0.0
+            for k in range(aptr[ao + i], aptr[ao + i + 1]):
+                j = aind[k]
+                if j == i:
+                    d = adat[k]
+                else:
+                    s -= adat[k] * x[o + j]
+            x[o + i] = s / d
+
+
+@kernel(parallel=True)
+def gather_pair(slots, au, aw, out):
+    """``out[:, k] = (au, aw)[slots[k]]``: the fluid slots' components, compressed."""
+    for k in prange(slots.shape[0]):
+        out[0, k] = au[slots[k]]
+        out[1, k] = aw[slots[k]]
+
+
+@kernel(parallel=True)
+def scatter_pair(slots, src, au, aw):
+    """``(au, aw)[slots[k]] = src[:, k]`` (`gather_pair` undone)."""
+    for k in prange(slots.shape[0]):
+        au[slots[k]] = src[0, k]
+        aw[slots[k]] = src[1, k]
 
 
 class AMGPreconditioner:
@@ -502,21 +522,21 @@ class AMGPreconditioner:
         self.builds = 0
         self._cols = None
 
-    def setup(self, st, dt, d00, d01, d11) -> None:
-        """Assemble the rows at the current state and build the hierarchy."""
+    def setup(self, st, pairs, dt, d00, d01, d11) -> None:
+        """Assemble the rows at the current state (``pairs``: `ViscousSolver.pairs`) and
+        build the hierarchy."""
         import pyamg
         import scipy.sparse as sp
-        pa, nl, num, g = st.pa, st.nl, st.num, st.grid
+        pa, nl = st.pa, st.nl
         n = nl.n_active
-        width = nl.nbr.shape[1] + 1
+        pj, _, _, _, _, pmf, pn = pairs
+        width = pj.shape[1] + 1
         if self._cols is None or self._cols.shape != (pa.n, width):
             self._cols = np.zeros((pa.n, width), dtype=np.int32)
             self._vals = np.zeros((pa.n, width))
             self._cnt = np.zeros(pa.n, dtype=np.int32)
-        morris_rows(n, pa.x, pa.z, pa.kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
-                    nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
-                    pa.mu, pa.muw, pa.binv, dt, d00, d01, d11, self._cols, self._vals,
-                    self._cnt)
+        morris_rows(n, pa.kind, pj, pmf, pn, dt, pa.vol, d00, d01, d11, self._cols,
+                    self._vals, self._cnt)
         fluid = np.flatnonzero(pa.kind[:n] == KIND_FLUID)
         pos = np.full(pa.n, -1, dtype=np.int64)
         pos[fluid] = np.arange(fluid.size)
@@ -560,20 +580,17 @@ class AMGPreconditioner:
         self.pdat = np.concatenate([m.data for m in pros] or [np.zeros(0)]).astype(np.float64)
         self.cinv = np.linalg.pinv(mats[-1].toarray())
         tot = int(self.boff[-1])
-        self._b = np.zeros((tot, 2))
-        self._x = np.zeros((tot, 2))
-        self._r = np.zeros((tot, 2))
+        self._b = np.zeros((2, tot))
+        self._x = np.zeros((2, tot))
+        self._r = np.zeros((2, tot))
 
     def apply(self, ru, rw, zu, zw) -> None:
         """``z = P r`` on the fluid slots of the last `setup` (other slots untouched)."""
-        n0 = int(self.size[0])
-        self._b[:n0, 0] = ru[self.slots]
-        self._b[:n0, 1] = rw[self.slots]
+        gather_pair(self.slots, ru, rw, self._b)
         v_cycle(self.nlev, self.size, self.aoff, self.aptr, self.aind, self.adat,
                 self.poff, self.pptr, self.pind, self.pdat, self.cinv, self.boff, self._b,
                 self._x, self._r)
-        zu[self.slots] = self._x[:n0, 0]
-        zw[self.slots] = self._x[:n0, 1]
+        scatter_pair(self.slots, self._x, zu, zw)
 
 
 ENERGY_DELAY = 4
@@ -637,6 +654,7 @@ class ViscousSolver:
         self.last_error = 0.0
         self.last_stop = "bound"
         self.amg = None
+        self._pairs = None
 
     def _choose(self, st, dt: float) -> None:
         """The preconditioner of this solve (``self.amg``: None for block-Jacobi)."""
@@ -664,20 +682,35 @@ class ViscousSolver:
         """Work vectors a caller may take a product into (`Stepper.explicit_viscous_accel`)."""
         return self.a["qu"], self.a["qw"]
 
+    def pairs(self, st) -> tuple:
+        """The operator's pair data at the current state (`visc_pairs`), which every
+        `_product` until the next call reads: call it whenever positions, viscosities or
+        the neighbour list changed (each solve does, first)."""
+        pa, num, g, nl = st.pa, st.num, st.grid, st.nl
+        shape = nl.nbr.shape
+        if self._pairs is None or self._pairs[0].shape != shape:
+            self._pairs = (np.zeros(shape, dtype=np.int32),
+                           *(np.zeros(shape) for _ in range(5)),
+                           np.zeros(shape[0], dtype=np.int32))
+        visc_pairs(nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.wnx, pa.wnz, pa.wd, nl.nbr,
+                   nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max, pa.mu, pa.muw,
+                   pa.binv, *self._pairs)
+        return self._pairs
+
     def _product(self, st, pu, pw, out_u, out_w, dt, diag: bool = False) -> None:
-        """``out = (M + dt K) p`` (with walls at the velocities held in ``p``); with
-        ``diag`` also the preconditioner (`visc_gradient`)."""
-        pa, num, g, nl, a = st.pa, st.num, st.grid, st.nl, self.a
-        n = nl.n_active
-        visc_gradient(n, pa.x, pa.z, pu, pw, pa.kind, pa.vol, pa.wnx, pa.wnz, pa.wd,
-                      nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
+        """``out = (M + dt K) p`` (with walls at the velocities held in ``p``) over the
+        pairs of the last `pairs` call; with ``diag`` also the preconditioner
+        (`visc_gradient`)."""
+        pa, a = st.pa, self.a
+        n = st.nl.n_active
+        pj, pdx, pdz, pf, pvf, pmf, pn = self._pairs
+        visc_gradient(n, pu, pw, pa.kind, pa.vol, pj, pdx, pdz, pf, pvf, pmf, pn,
                       st.stress_viscosity, pa.binv, st.morris, a["t00"], a["t01"], a["t10"],
-                      a["t11"], diag, pa.mu, pa.muw, pa.mass, pa.cx, pa.cz, dt,
-                      a["d00"], a["d01"], a["d11"])
-        visc_apply(n, pa.x, pa.z, pu, pw, pa.kind, pa.vol, pa.mass, pa.wnx, pa.wnz, pa.wd,
-                   nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx, num.wall_beta_max,
-                   pa.mu, pa.muw, pa.binv, st.morris, a["t00"], a["t01"], a["t10"],
-                   a["t11"], pa.cx, pa.cz, dt, out_u, out_w)
+                      a["t11"], diag, pa.mass, pa.cx, pa.cz, dt, a["d00"], a["d01"],
+                      a["d11"])
+        visc_apply(n, pu, pw, pa.kind, pa.vol, pa.mass, pj, pdx, pdz, pf, pmf, pn,
+                   st.morris, a["t00"], a["t01"], a["t10"], a["t11"], pa.cx, pa.cz, dt,
+                   out_u, out_w)
 
     def solve(self, st, vu, vw, x0u, x0w, dt, step_change=math.inf
               ) -> tuple[np.ndarray, np.ndarray]:
@@ -693,6 +726,7 @@ class ViscousSolver:
         bu, bw, ru, rw = a["bu"], a["bw"], a["ru"], a["rw"]
         pu, pw, qu, qw, zu, zw = a["pu"], a["pw"], a["qu"], a["qw"], a["zu"], a["zw"]
         xu, xw = a["xu"], a["xw"]
+        pairs = self.pairs(st)
         # right-hand side: M v* + dt f_w, the wall part from a product with the wall
         # velocities alone (it is -dt f_w there)
         bu[:] = np.where(fluid, pa.mass * vu, 0.0)
@@ -717,7 +751,7 @@ class ViscousSolver:
         self._choose(st, dt)
         amg = self.amg
         if amg is not None:
-            amg.setup(st, dt, a["d00"], a["d01"], a["d11"])
+            amg.setup(st, pairs, dt, a["d00"], a["d01"], a["d11"])
             rz = self._amg_z(st, n)
         err = math.sqrt(max(float(np.sum(self.blk2)), 0.0) / msum)
         vrms = math.sqrt(float(np.sum(pa.mass[fluid] * (vu[fluid]**2 + vw[fluid]**2))) / msum)

@@ -732,6 +732,7 @@ class Stepper:
         (walls at their own), by the implicit operator's product (`sph.implicit`)."""
         ws, pa = self.viscous_workspace, self._state
         qu, qw = ws.product_out
+        ws.pairs(self)
         ws._product(self, pa.u, pa.w, qu, qw, 1.0)
         self._call("explicit_accel", pa.n, pa.kind, pa.mass, pa.u, pa.w, qu, qw,
                    pa.avx, pa.avz)

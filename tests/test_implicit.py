@@ -51,6 +51,7 @@ def _assemble(st: Stepper, dt: float) -> tuple[np.ndarray, np.ndarray]:
     qu, qw = np.zeros(n), np.zeros(n)
     m = len(slots)
     A = np.empty((2 * m, 2 * m))
+    sol.pairs(st)
     for c in range(2 * m):
         pu[:] = 0.0
         pw[:] = 0.0
@@ -92,6 +93,7 @@ def test_operator_symmetric_positive_with_exact_diagonal_blocks(kind, operator):
     # the preconditioner (built by the first product of a solve) is the exact inverse
     # of A's 2x2 diagonal blocks
     sol = ViscousSolver(pa.n, 1e-12, 10)
+    sol.pairs(st)
     a = sol.a
     rng_p = np.random.default_rng(3)
     pu, pw = rng_p.standard_normal(pa.n), rng_p.standard_normal(pa.n)
@@ -110,7 +112,9 @@ def test_uniform_velocity_feels_no_viscous_force_away_from_walls():
     pu = np.where(fl, 0.3, 0.0)
     pw = np.where(fl, -0.2, 0.0)
     qu, qw = np.zeros(n), np.zeros(n)
-    ViscousSolver(n, 1e-12, 10)._product(st, pu, pw, qu, qw, 1.0)
+    sol = ViscousSolver(n, 1e-12, 10)
+    sol.pairs(st)
+    sol._product(st, pu, pw, qu, qw, 1.0)
     # beyond two supports: a neighbour of a neighbour of a wall particle feels the wall
     # through that neighbour's gradient (the stress form is a two-ring operator)
     far = fl & (pa.z > 4.0 * st.h + st.num.dp)      # the bed surface is z = 0
@@ -134,7 +138,9 @@ def test_implicit_operator_is_the_explicit_viscous_force(operator):
     pa = st_e.pa
     n = pa.n
     qu, qw = np.zeros(n), np.zeros(n)
-    ViscousSolver(n, 1e-12, 10)._product(st_e, pa.u.copy(), pa.w.copy(), qu, qw, 1.0)
+    sol = ViscousSolver(n, 1e-12, 10)
+    sol.pairs(st_e)
+    sol._product(st_e, pa.u.copy(), pa.w.copy(), qu, qw, 1.0)
     fl = pa.kind == KIND_FLUID
     acc_u = np.zeros(n)
     acc_w = np.zeros(n)
