@@ -25,7 +25,8 @@ segment (`bench_downstream`; not in the default list):
 
 * ``downstream-coarse``, ``downstream-medium``: the control segment of the campaign (the
   repository's ``config/flume/downstream.yaml`` with ``bed_depth: 0``) at that preset,
-  restarted from the preset's dam-break state (``config/flume/dambreak.yaml``). The state
+  restarted from the preset's dam-break state (``config/flume/dambreak.yaml``, with the
+  preset's gate from ``config/calibration.tsv`` where it has a row). The state
   is made on first use by running that dam break (minutes at ``coarse``, tens of minutes
   at ``medium``) and cached, keyed by the resolved run file, under ``$SPH_BENCH_CACHE``
   (default ``~/.cache/sph-entrainment/bench``); the path is printed. The first
@@ -230,10 +231,12 @@ def _repo_config() -> Path:
 
 def _flume_configs(preset: str, config_dir: Path | None = None) -> tuple[dict, dict]:
     """The resolved dam-break and control run files of ``preset`` (the repository's
-    ``config/flume/*.yaml`` with ``config/presets/<preset>.yaml``; the control is the
-    downstream segment with ``bed_depth: 0`` and the campaign's rigid 1000 Pa bed phase)."""
+    ``config/flume/*.yaml`` with ``config/presets/<preset>.yaml`` and the preset's
+    calibrated ``x_gate``; the control is the downstream segment with ``bed_depth: 0`` and
+    the campaign's rigid 1000 Pa bed phase)."""
     import yaml
 
+    from .calibrate import read_calibration_table
     from .config import merge, validate
     root = Path(config_dir) if config_dir else _repo_config()
     files = {"dambreak": root / "flume" / "dambreak.yaml",
@@ -245,10 +248,16 @@ def _flume_configs(preset: str, config_dir: Path | None = None) -> tuple[dict, d
                          f"(missing: {', '.join(missing)}); run from a checkout or give "
                          "--config-dir")
     base = yaml.safe_load(files["preset"].read_text())
+    # the preset's calibrated gate, as the workflow runs it (config/calibration.tsv)
+    table = root / "calibration.tsv"
+    gate = (read_calibration_table(table).get(preset, {}).get("x_gate")
+            if table.exists() else None)
     out = {}
     for name in ("dambreak", "downstream"):
         raw = yaml.safe_load(files[name].read_text())
         raw["preset"] = f"../presets/{preset}.yaml"
+        if gate is not None:
+            raw["scene"] = {**raw.get("scene", {}), "x_gate": gate}
         cfg = merge(base, raw)
         if name == "downstream":
             cfg = merge(cfg, {"scene": {"bed_depth": 0.0}, "name": "control"})

@@ -311,48 +311,36 @@ def explicit_accel(n, kind, mass, u, w, qu, qw, avx, avz):
 
 
 @kernel(parallel=True)
-def viscous_damping(n, x, z, kind, vol, mass, wnx, wnz, wd, nbr, nn, h, dp, periodic, lx,
-                    beta_max, mu, muw, binv, dt, u, w, us, ws, ou, ow):
+def viscous_damping(n, kind, vol, mass, pj, pmf, pn, dt, u, w, us, ws, ou, ow):
     """Dual time stepping's sub-step damping: one Jacobi sweep of the backward-Euler step
     ``(M + dt K_M) d' = M d`` of the Morris part ``K_M`` for the change of velocity ``d =
     v - v_s`` since the advection step began (``v_s = (us, ws)``): ``o_i = (m_i d_i + dt V_i
     sum_j k_ij d_j) / (m_i + dt V_i (sum_j k_ij + sum_b k_ib))`` with the pair weights
-    ``k = -V (1/b_i + 1/b_j)/2 2 mu_ij F`` of `visc_apply` (walls at rest in ``d``). Each
-    ``o_i`` is a convex combination of ``d_i``, its neighbours' and 0 (walls), so the
-    sweep is stable for any ``dt``: in stiff material (``mu dt / (rho h^2)`` of 40 per
-    sub-step in a plug at the study's cap) it takes out the particle-scale part of the
-    change, the acoustic deformation that the frozen viscous acceleration would leave
-    undamped; in yielded material it is a small explicit-like viscous relaxation."""
-    r2max = 4.0 * h * h
-    vb = dp * dp
+    ``k = -V (1/b_i + 1/b_j)/2 2 mu_ij F`` of `visc_apply` (walls at rest in ``d``), taken
+    at the advection step's start (`visc_pairs` there: ``pmf = -k``) and frozen over its
+    sub-steps, as the viscous step freezes its operator. Each ``o_i`` is a convex
+    combination of ``d_i``, its neighbours' and 0 (walls), so the sweep is stable for any
+    ``dt``: in stiff material (``mu dt / (rho h^2)`` of 40 per sub-step in a plug at the
+    study's cap) it takes out the particle-scale part of the change, the acoustic
+    deformation that the frozen viscous acceleration would leave undamped; in yielded
+    material it is a small explicit-like viscous relaxation."""
     for i in prange(n):
         if kind[i] != KIND_FLUID:
             ou[i] = 0.0
             ow[i] = 0.0
             continue
-        xi = x[i]
-        zi = z[i]
-        bi = binv[i]
-        mi = mu[i]
         su = 0.0
         sw = 0.0
         sk = 0.0
-        for k in range(nn[i]):
-            j = nbr[i, k]
-            dx = min_image(xi - x[j], periodic, lx)
-            dz = zi - z[j]
-            r2 = dx * dx + dz * dz
-            if r2 >= r2max:
-                continue
-            f = wendland_f(math.sqrt(r2), h)
+        for k in range(pn[i]):
+            j = pj[i, k]
             if kind[j] == KIND_FLUID:
-                kk = -morris_pair(pair_volume(vol[j], bi, binv[j]), mi, mu[j], f)
+                kk = -pmf[i, k]
                 su += kk * (u[j] - us[j])
                 sw += kk * (w[j] - ws[j])
                 sk += kk
             elif kind[j] == KIND_WALL:
-                beta = mirror_beta(dx, dz, wnx[j], wnz[j], wd[j], dp, beta_max)
-                sk -= morris_wall_pair(vb * bi, mi, muw[i], beta, f)
+                sk -= pmf[i, k]
         c = dt * vol[i]
         m = mass[i]
         ou[i] = (m * (u[i] - us[i]) + c * su) / (m + c * sk)

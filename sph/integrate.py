@@ -59,7 +59,10 @@ among them) at every evaluation, as in the acoustic scheme.
   backward Euler with the sub-step's ``dt`` on the Morris part of the operator
   (`sph.implicit.viscous_damping`: a convex combination of a particle's and its
   neighbours' changes, stable for any ``dt``; in a plug, 40 ``mu dt/(rho h^2)`` per
-  sub-step, it takes out the particle-scale deformation). Its velocity change ``d_v`` is
+  sub-step, it takes out the particle-scale deformation). Its pair weights are those of
+  the step's start (`sph.implicit.visc_pairs`, volumes made afresh from the densities so
+  that a resumed run has the same), frozen over the sub-steps as the viscous step
+  freezes its operator: a sweep is then a gather. Its velocity change ``d_v`` is
   kept aside and taken out of ``v*``: the viscous step computes the whole viscous
   response, the damping only shapes the sub-steps' trajectory.
 * **the acceleration bound.** The lag of the frozen prior is first order; where
@@ -623,6 +626,15 @@ class Stepper:
             pa = self._state
             self._call("start_advection", pa.n, pa.kind, pa.u, pa.w, pa.u_step, pa.w_step,
                        pa.u_damp, pa.w_damp)
+            # the damping's pair weights at the step's start, frozen over its sub-steps
+            # (the solve at its end makes them afresh before it reads them); the volumes
+            # of this state first (a work array: a resumed run has not evaluated yet)
+            t0 = time.perf_counter()
+            self._call("update_volume", self.nl.n_active, pa.kind, pa.mass, pa.rho, pa.vol,
+                       self.num.dp * self.num.dp)
+            self._damping_pairs = self.viscous_workspace.pairs(self)
+            self._sync()
+            self.timers["viscous solve"] += time.perf_counter() - t0
         left = t_target - self.t
         if math.isfinite(left) and left > 1e-12 * max(1.0, abs(self.t)):
             Dt = self._even(Dt, left)
@@ -774,11 +786,10 @@ class Stepper:
     def _damp(self, dt: float) -> None:
         """Dual: the sub-step damping of the change of velocity since the advection step
         began (`sph.implicit.viscous_damping`), its velocity change kept aside."""
-        pa, num, g, nl = self._state, self.num, self.grid, self.nl
-        self._call("viscous_damping", nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.mass,
-                   pa.wnx, pa.wnz, pa.wd, nl.nbr, nl.nn, self.h, num.dp, g.periodic, g.lx,
-                   num.wall_beta_max, pa.mu, pa.muw, pa.binv, dt, pa.u, pa.w, pa.u_step,
-                   pa.w_step, pa.u_tmp, pa.w_tmp)
+        pa, nl = self._state, self.nl
+        pj, _, _, _, _, pmf, pn = self._damping_pairs
+        self._call("viscous_damping", nl.n_active, pa.kind, pa.vol, pa.mass, pj, pmf, pn,
+                   dt, pa.u, pa.w, pa.u_step, pa.w_step, pa.u_tmp, pa.w_tmp)
         self._call("apply_damping", nl.n_active, pa.kind, pa.u, pa.w, pa.u_step, pa.w_step,
                    pa.u_tmp, pa.w_tmp, pa.u_damp, pa.w_damp)
 

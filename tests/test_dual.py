@@ -82,18 +82,18 @@ def test_substep_damping_is_a_convex_combination():
     # largest change cannot grow (stable at any dt), and a uniform change is kept away
     # from the walls (no damping of a translation).
     st = _scene("channel", "implicit", nz=10)
-    pa, nl, num, g = st.pa, st.nl, st.num, st.grid
+    pa, nl = st.pa, st.nl
     n = pa.n
     fl = pa.kind == KIND_FLUID
     rng = np.random.default_rng(5)
     us, ws = np.zeros(n), np.zeros(n)
+    pj, _, _, _, _, pmf, pn = st.viscous_workspace.pairs(st)
     for dt, field in ((1e-6, "random"), (1.0, "random"), (1.0, "uniform")):
         u = np.where(fl, rng.standard_normal(n) if field == "random" else 1.0, 0.0)
         w = np.where(fl, rng.standard_normal(n) if field == "random" else -2.0, 0.0)
         ou, ow = np.zeros(n), np.zeros(n)
-        viscous_damping(nl.n_active, pa.x, pa.z, pa.kind, pa.vol, pa.mass, pa.wnx, pa.wnz,
-                        pa.wd, nl.nbr, nl.nn, st.h, num.dp, g.periodic, g.lx,
-                        num.wall_beta_max, pa.mu, pa.muw, pa.binv, dt, u, w, us, ws, ou, ow)
+        viscous_damping(nl.n_active, pa.kind, pa.vol, pa.mass, pj, pmf, pn, dt, u, w, us,
+                        ws, ou, ow)
         assert np.abs(ou[fl]).max() <= np.abs(u[fl]).max() * (1 + 1e-12)
         assert np.abs(ow[fl]).max() <= np.abs(w[fl]).max() * (1 + 1e-12)
         if field == "uniform":
