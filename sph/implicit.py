@@ -403,28 +403,50 @@ def morris_rows(n, kind, pj, pmf, pn, dt, vol, d00, d01, d11, cols, vals, cnt):
         cnt[i] = c + 1
 
 
+@kernel(parallel=True)
+def csr_rows(fluid, pos, cols, vals, indptr, indices, data):
+    """`morris_rows`' rows of the fluid slots ``fluid`` as a canonical CSR matrix over the
+    fluid unknowns (``pos``: slot to unknown): each row's columns sorted (a row's columns
+    are distinct, so no duplicates to sum)."""
+    for r in prange(fluid.shape[0]):
+        i = fluid[r]
+        o = indptr[r]
+        m = indptr[r + 1] - o
+        for k in range(m):                   # insertion sort by column
+            c = pos[cols[i, k]]
+            v = vals[i, k]
+            q = o + k
+            while q > o and indices[q - 1] > c:
+                indices[q] = indices[q - 1]
+                data[q] = data[q - 1]
+                q -= 1
+            indices[q] = c
+            data[q] = v
+
+
 PRECONDITIONERS = ("block-jacobi", "amg", "auto")
 
 
 @kernel(parallel=True)
-def v_cycle(nlev, size, aoff, aptr, aind, adat, poff, pptr, pind, pdat, cinv, boff, b, x,
-            r):
+def v_cycle(nlev, size, aoff, aptr, apos, aind, adat, poff, pptr, pind, pdat, cinv, boff,
+            b, x, r):
     """One multigrid V-cycle for ``A x = b`` from ``x = 0``, two right-hand sides (the
     rows of ``b``, one per velocity component, each cycled by its own thread), on a
     hierarchy of CSR matrices concatenated level by level: forward Gauss-Seidel before
     the coarse correction, backward after (the same sweeps as pyamg's ``gauss_seidel``),
     restriction ``P^T``, prolongation ``P``, a dense inverse on the coarsest level.
     ``b``, ``x``, ``r`` hold every level's vectors at columns ``boff[l]:boff[l] +
-    size[l]``; level 0's ``b`` is the input, its ``x`` the output. The two cycles share
-    nothing but the matrices, so the result does not depend on the thread count."""
+    size[l]``; level 0's ``b`` is the input, its ``x`` the output; ``apos`` is the slot
+    of each row's diagonal in ``aind``/``adat``. The two cycles share nothing but the
+    matrices, so the result does not depend on the thread count."""
     for c in prange(2):
-        _v_cycle_one(nlev, size, aoff, aptr, aind, adat, poff, pptr, pind, pdat, cinv,
-                     boff, b[c], x[c], r[c])
+        _v_cycle_one(nlev, size, aoff, aptr, apos, aind, adat, poff, pptr, pind, pdat,
+                     cinv, boff, b[c], x[c], r[c])
 
 
 @formula
-def _v_cycle_one(nlev, size, aoff, aptr, aind, adat, poff, pptr, pind, pdat, cinv, boff,
-                 b, x, r):
+def _v_cycle_one(nlev, size, aoff, aptr, apos, aind, adat, poff, pptr, pind, pdat, cinv,
+                 boff, b, x, r):
     """`v_cycle` for one right-hand side."""
     for lev in range(nlev - 1):
         o, n = boff[lev], size[lev]
@@ -433,14 +455,12 @@ def _v_cycle_one(nlev, size, aoff, aptr, aind, adat, poff, pptr, pind, pdat, cin
             x[o + i] = 0.0
         for i in range(n):                           # forward Gauss-Seidel
             s = b[o + i]
-            d = 0.0
-            for k in range(aptr[ao + i], aptr[ao + i + 1]):
-                j = aind[k]
-                if j == i:
-                    d = adat[k]
-                else:
-                    s -= adat[k] * x[o + j]
-            x[o + i] = s / d
+            kd = apos[ao + i]
+            for k in range(aptr[ao + i], kd):
+                s -= adat[k] * x[o + aind[k]]
+            for k in range(kd + 1, aptr[ao + i + 1]):
+                s -= adat[k] * x[o + aind[k]]
+            x[o + i] = s / adat[kd]
         for i in range(n):                           # residual
             s = b[o + i]
             for k in range(aptr[ao + i], aptr[ao + i + 1]):
@@ -468,14 +488,12 @@ def _v_cycle_one(nlev, size, aoff, aptr, aind, adat, poff, pptr, pind, pdat, cin
                 x[o + i] += pdat[k] * x[oc + pind[k]]
         for i in range(n - 1, -1, -1):               # backward Gauss-Seidel
             s = b[o + i]
-            d = 0.0
-            for k in range(aptr[ao + i], aptr[ao + i + 1]):
-                j = aind[k]
-                if j == i:
-                    d = adat[k]
-                else:
-                    s -= adat[k] * x[o + j]
-            x[o + i] = s / d
+            kd = apos[ao + i]
+            for k in range(aptr[ao + i], kd):
+                s -= adat[k] * x[o + aind[k]]
+            for k in range(kd + 1, aptr[ao + i + 1]):
+                s -= adat[k] * x[o + aind[k]]
+            x[o + i] = s / adat[kd]
 
 
 @kernel(parallel=True)
@@ -525,16 +543,16 @@ class AMGPreconditioner:
             self._cnt = np.zeros(pa.n, dtype=np.int32)
         morris_rows(n, pa.kind, pj, pmf, pn, dt, pa.vol, d00, d01, d11, self._cols,
                     self._vals, self._cnt)
-        fluid = np.flatnonzero(pa.kind[:n] == KIND_FLUID)
-        pos = np.full(pa.n, -1, dtype=np.int64)
-        pos[fluid] = np.arange(fluid.size)
-        cnt = self._cnt[fluid]
-        mask = np.arange(width)[None, :] < cnt[:, None]
-        rows = np.repeat(np.arange(fluid.size), cnt)
-        A = sp.csr_array((self._vals[fluid][mask], (rows, pos[self._cols[fluid][mask]])),
-                         shape=(fluid.size, fluid.size))
-        A.sum_duplicates()
-        A.sort_indices()
+        fluid = np.flatnonzero(pa.kind[:n] == KIND_FLUID).astype(np.int32)
+        pos = np.full(pa.n, -1, dtype=np.int32)
+        pos[fluid] = np.arange(fluid.size, dtype=np.int32)
+        indptr = np.zeros(fluid.size + 1, dtype=np.int32)
+        np.cumsum(self._cnt[fluid], out=indptr[1:])
+        indices = np.empty(indptr[-1], dtype=np.int32)
+        data = np.empty(indptr[-1])
+        csr_rows(fluid, pos, self._cols, self._vals, indptr, indices, data)
+        A = sp.csr_array((data, indices, indptr), shape=(fluid.size, fluid.size))
+        A.has_canonical_format = True
         ml = pyamg.smoothed_aggregation_solver(A, B=np.ones((fluid.size, 1)), smooth=None,
                                                max_coarse=50)
         self.builds += 1
@@ -558,6 +576,15 @@ class AMGPreconditioner:
         self.aptr = np.concatenate([m.indptr + nnz[k] for k, m in enumerate(mats[:-1])]
                                    or [np.zeros(1, np.int64)]).astype(np.int64)
         self.aind = np.concatenate([m.indices for m in mats]).astype(np.int64)
+        # each row's diagonal (every row has one: the matrices are positive definite)
+        diag = []
+        for k, m in enumerate(mats[:-1]):
+            rows = np.repeat(np.arange(m.shape[0]), np.diff(m.indptr))
+            at = np.flatnonzero(m.indices == rows)
+            if at.size != m.shape[0]:
+                raise ValueError("multigrid level without a full diagonal")
+            diag.append(np.r_[nnz[k] + at, -1])     # indexed as aptr (one more per level)
+        self.apos = np.concatenate(diag or [np.zeros(1, np.int64)]).astype(np.int64)
         self.adat = np.concatenate([m.data for m in mats]).astype(np.float64)
         pnz = np.concatenate([[0], np.cumsum([m.nnz for m in pros])])
         self.poff = np.concatenate([[0], np.cumsum(size[:-1] + 1)]).astype(np.int64)
@@ -575,7 +602,7 @@ class AMGPreconditioner:
     def apply(self, ru, rw, zu, zw) -> None:
         """``z = P r`` on the fluid slots of the last `setup` (other slots untouched)."""
         gather_pair(self.slots, ru, rw, self._b)
-        v_cycle(self.nlev, self.size, self.aoff, self.aptr, self.aind, self.adat,
+        v_cycle(self.nlev, self.size, self.aoff, self.aptr, self.apos, self.aind, self.adat,
                 self.poff, self.pptr, self.pind, self.pdat, self.cinv, self.boff, self._b,
                 self._x, self._r)
         scatter_pair(self.slots, self._x, zu, zw)
