@@ -496,6 +496,166 @@ def _v_cycle_one(nlev, size, aoff, aptr, apos, aind, adat, poff, pptr, pind, pda
             x[o + i] = s / adat[kd]
 
 
+COARSE_LOCAL = 24
+
+
+@kernel
+def coarse_matrix(fluid, pos, agg, cxa, cza, x, z, kind, vol, mass, mus, binv, pj, pdx, pdz,
+                  pvf, pmf, pn, dt, morris, E):
+    """``E += Z^T (M + dt K) Z`` for the rigid motions ``Z`` of the aggregates ``agg`` (of
+    the fluid unknowns ``fluid``; columns ``3a + m``: the translations in x and z and the
+    rotation about the aggregate's centre ``(cxa, cza)``), from the pair data of
+    `visc_pairs`: the mass, the Morris part ``(K_M v)_i = -V_i (sum_j k_ij (v_i - v_j) +
+    sum_b k_ib v_i)`` and the stress part ``sum_i V_i mus_i binv_i^2 g_i(v) : g_i(w)^T``
+    (``hybrid``; ``g_i(v) : (g_i(w) + g_i(w)^T)`` for ``stress``) with ``g_i`` the
+    gradient rows of `visc_gradient` (walls at rest), over the at most `COARSE_LOCAL`
+    aggregates a particle's ring touches. Serial: the sums are in a fixed order. Returns
+    the band half-width of what it wrote (``|row - column|`` at most), -1 where a ring
+    touches more aggregates than that."""
+    nf = fluid.shape[0]
+    kb = 0
+    la = np.empty(COARSE_LOCAL, dtype=np.int64)
+    g = np.empty((COARSE_LOCAL, 3, 4))
+    zi = np.empty((3, 2))
+    zj = np.empty((3, 2))
+    for u in range(nf):
+        i = fluid[u]
+        ai = agg[u]
+        zi[0, 0] = 1.0
+        zi[0, 1] = 0.0
+        zi[1, 0] = 0.0
+        zi[1, 1] = 1.0
+        zi[2, 0] = -(z[i] - cza[ai])
+        zi[2, 1] = x[i] - cxa[ai]
+        mi = mass[i]
+        vi = vol[i]
+        for n in range(3):
+            for m in range(3):
+                E[3 * ai + n, 3 * ai + m] += mi * (zi[n, 0] * zi[m, 0]
+                                                   + zi[n, 1] * zi[m, 1])
+        nl = 1
+        la[0] = ai
+        for q in range(COARSE_LOCAL):
+            for m in range(3):
+                for c in range(4):
+                    g[q, m, c] = 0.0
+        sdiag = 0.0
+        sx = 0.0
+        sz = 0.0
+        for k in range(pn[i]):
+            j = pj[i, k]
+            dx = pdx[i, k]
+            dz = pdz[i, k]
+            vf = pvf[i, k]
+            sx += vf * dx
+            sz += vf * dz
+            if morris:
+                sdiag += pmf[i, k]
+            if kind[j] != KIND_FLUID:
+                continue
+            aj = agg[pos[j]]
+            zj[0, 0] = 1.0
+            zj[0, 1] = 0.0
+            zj[1, 0] = 0.0
+            zj[1, 1] = 1.0
+            zj[2, 0] = -(z[j] - cza[aj])
+            zj[2, 1] = x[j] - cxa[aj]
+            kb = max(kb, abs(3 * (aj - ai)) + 2)
+            if morris:
+                c = dt * vi * pmf[i, k]
+                for n in range(3):
+                    for m in range(3):
+                        E[3 * ai + n, 3 * aj + m] += c * (zi[n, 0] * zj[m, 0]
+                                                          + zi[n, 1] * zj[m, 1])
+            q = 0
+            while q < nl and la[q] != aj:
+                q += 1
+            if q == nl:
+                if nl == COARSE_LOCAL:
+                    return -1
+                la[nl] = aj
+                nl += 1
+            for m in range(3):
+                g[q, m, 0] += vf * zj[m, 0] * dx
+                g[q, m, 1] += vf * zj[m, 0] * dz
+                g[q, m, 2] += vf * zj[m, 1] * dx
+                g[q, m, 3] += vf * zj[m, 1] * dz
+        if morris:
+            c = -dt * vi * sdiag
+            for n in range(3):
+                for m in range(3):
+                    E[3 * ai + n, 3 * ai + m] += c * (zi[n, 0] * zi[m, 0]
+                                                  + zi[n, 1] * zi[m, 1])
+        for m in range(3):
+            g[0, m, 0] -= zi[m, 0] * sx
+            g[0, m, 1] -= zi[m, 0] * sz
+            g[0, m, 2] -= zi[m, 1] * sx
+            g[0, m, 3] -= zi[m, 1] * sz
+        lo = ai
+        hi = ai
+        for q in range(1, nl):
+            lo = min(lo, la[q])
+            hi = max(hi, la[q])
+        kb = max(kb, 3 * (hi - lo) + 2)
+        w = dt * vi * mus[i] * binv[i] * binv[i]
+        for l1 in range(nl):
+            for m1 in range(3):
+                a = g[l1, m1]
+                r = 3 * la[l1] + m1
+                for l2 in range(nl):
+                    for m2 in range(3):
+                        b = g[l2, m2]
+                        # g_a : g_b^T (hybrid) or g_a : (g_b + g_b^T) (stress)
+                        s = a[0] * b[0] + a[1] * b[2] + a[2] * b[1] + a[3] * b[3]
+                        if not morris:
+                            s += a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+                        E[r, 3 * la[l2] + m2] += w * s
+    return kb
+
+
+@kernel
+def band_to_csc(E, kb, data, indices, indptr):
+    """The entries of ``E`` within ``kb`` of the diagonal as a CSC matrix (column by
+    column, rows ascending; exact zeros dropped), zeroing them in ``E`` (which is all
+    zero afterwards: every entry lies in the band); returns the number of entries."""
+    m = E.shape[0]
+    p = 0
+    for c in range(m):
+        indptr[c] = p
+        for r in range(max(0, c - kb), min(m, c + kb + 1)):
+            v = E[r, c]
+            if v != 0.0:
+                data[p] = v
+                indices[p] = r
+                p += 1
+                E[r, c] = 0.0
+    indptr[m] = p
+    return p
+
+
+@kernel
+def coarse_restrict(fluid, agg, cxa, cza, x, z, ru, rw, y):
+    """``y = Z^T r`` (`coarse_matrix`'s modes), summed in the fluid unknowns' order."""
+    for k in range(y.shape[0]):
+        y[k] = 0.0
+    for u in range(fluid.shape[0]):
+        i = fluid[u]
+        a = agg[u]
+        y[3 * a] += ru[i]
+        y[3 * a + 1] += rw[i]
+        y[3 * a + 2] += -(z[i] - cza[a]) * ru[i] + (x[i] - cxa[a]) * rw[i]
+
+
+@kernel(parallel=True)
+def coarse_prolong(fluid, agg, cxa, cza, x, z, y, zu, zw):
+    """``z += Z y`` on the fluid slots."""
+    for u in prange(fluid.shape[0]):
+        i = fluid[u]
+        a = agg[u]
+        zu[i] += y[3 * a] - (z[i] - cza[a]) * y[3 * a + 2]
+        zw[i] += y[3 * a + 1] + (x[i] - cxa[a]) * y[3 * a + 2]
+
+
 @kernel(parallel=True)
 def gather_pair(slots, au, aw, out):
     """``out[:, k] = (au, aw)[slots[k]]``: the fluid slots' components, compressed."""
@@ -514,19 +674,31 @@ def scatter_pair(slots, src, au, aw):
 
 class AMGPreconditioner:
     """Algebraic multigrid (pyamg's aggregation) on the scalar Morris part of the viscous
-    system (`morris_rows`), one V-cycle for both velocity components: ``z = P r``.
+    system (`morris_rows`), one V-cycle for both velocity components, plus a coarse
+    correction in the rigid motions of the first level's aggregates with the true
+    operator: ``z = V r + Z E^-1 Z^T r``, ``E = Z^T A Z``.
 
     pyamg builds the hierarchy (plain aggregation: smoothing the prolongator gave as few
     iterations here, at three times the set-up time); the cycle itself is `v_cycle`, the
     V-cycle pyamg would run (forward Gauss-Seidel before, backward after: a symmetric
     operator, as the conjugate gradients need) compiled in one kernel for both components
-    (pyamg's Python-level cycle cost as much as the rest of a CG iteration). Built afresh
-    for every solve: the hierarchy then depends on the state alone, so a resumed,
-    restarted or re-run segment repeats its numbers exactly."""
+    (pyamg's Python-level cycle cost as much as the rest of a CG iteration). The scalar
+    cycle cannot see the stress part of the operator (two-ring; the hybrid operator is
+    ``2 mu |sym G|^2``, which a rigid rotation of a plug does not load while a Laplacian
+    does), so the additive correction adds, per aggregate, its two translations and its
+    rotation about its centre (`coarse_matrix` assembles ``E`` from the pair data,
+    `scipy.sparse.linalg.splu` factors it: it is banded, the aggregates lie along the
+    flume): on the medium control 34 -> 16 iterations per solve (README *Time
+    stepping*). The sum of two symmetric positive (semi-)definite maps is one, so CG
+    keeps its guarantees. Built afresh for every solve: the preconditioner then depends
+    on the state alone, so a resumed, restarted or re-run segment repeats its numbers
+    exactly."""
 
     def __init__(self):
         self.builds = 0
         self._cols = None
+        self.lu = None
+        self._ebuf = np.zeros(0)
 
     def setup(self, st, pairs, dt, d00, d01, d11) -> None:
         """Assemble the rows at the current state (``pairs``: `ViscousSolver.pairs`) and
@@ -554,10 +726,49 @@ class AMGPreconditioner:
         A = sp.csr_array((data, indices, indptr), shape=(fluid.size, fluid.size))
         A.has_canonical_format = True
         ml = pyamg.smoothed_aggregation_solver(A, B=np.ones((fluid.size, 1)), smooth=None,
-                                               max_coarse=50)
+                                               max_coarse=50, keep=True)
         self.builds += 1
         self._flatten(ml)
         self.slots = fluid
+        self._pa = pa
+        self._coarse_setup(st, pairs, dt, ml, fluid, pos)
+
+    def _coarse_setup(self, st, pairs, dt, ml, fluid, pos) -> None:
+        """The coarse correction in the rigid motions of the first level's aggregates
+        (class docstring): ``E = Z^T A Z`` assembled (`coarse_matrix`) and factored."""
+        import scipy.sparse as sp
+        from scipy.sparse.linalg import splu
+        self.lu = None
+        if len(ml.levels) < 2:
+            return
+        pa = st.pa
+        agg = ml.levels[0].AggOp.tocsr().indices.astype(np.int64)
+        na = int(agg.max()) + 1
+        cnt = np.bincount(agg, minlength=na).astype(np.float64)
+        self.cxa = np.bincount(agg, pa.x[fluid], na) / cnt
+        self.cza = np.bincount(agg, pa.z[fluid], na) / cnt
+        m = 3 * na
+        if self._ebuf.size < m * m:
+            self._ebuf = np.zeros(m * m)
+        E = self._ebuf[:m * m].reshape(m, m)           # all zero between solves
+        pj, pdx, pdz, _, pvf, pmf, pn = pairs
+        kb = coarse_matrix(fluid.astype(np.int64), pos.astype(np.int64), agg, self.cxa,
+                           self.cza, pa.x, pa.z, pa.kind, pa.vol, pa.mass,
+                           st.stress_viscosity, pa.binv, pj, pdx, pdz, pvf, pmf, pn, dt,
+                           st.morris, E)
+        if kb < 0:                        # a ring over more aggregates than it holds
+            E[:] = 0.0
+            return
+        # a one-particle aggregate has no rotation: its empty row and column become 1
+        empty = np.flatnonzero(np.diag(E) <= 0.0)
+        E[empty, empty] = 1.0
+        cap = m * (2 * kb + 1)
+        data, indices = np.empty(cap), np.empty(cap, dtype=np.int32)
+        indptr = np.empty(m + 1, dtype=np.int32)
+        nz = band_to_csc(E, kb, data, indices, indptr)
+        self.lu = splu(sp.csc_matrix((data[:nz], indices[:nz], indptr), shape=(m, m)))
+        self.agg = agg
+        self._y = np.zeros(3 * na)
 
     def _flatten(self, ml) -> None:
         """The hierarchy's matrices as the concatenated arrays `v_cycle` takes."""
@@ -606,6 +817,12 @@ class AMGPreconditioner:
                 self.poff, self.pptr, self.pind, self.pdat, self.cinv, self.boff, self._b,
                 self._x, self._r)
         scatter_pair(self.slots, self._x, zu, zw)
+        if self.lu is not None:
+            pa = self._pa
+            coarse_restrict(self.slots, self.agg, self.cxa, self.cza, pa.x, pa.z, ru, rw,
+                            self._y)
+            y = self.lu.solve(self._y)
+            coarse_prolong(self.slots, self.agg, self.cxa, self.cza, pa.x, pa.z, y, zu, zw)
 
 
 ENERGY_DELAY = 4

@@ -142,3 +142,58 @@ def test_advection_step_keeps_a_state_at_rest_at_rest():
           f"{speed:.2e} m/s, creep {creep:.2e} m/s")
     assert dual.substeps >= 10 * dual.steps
     assert speed < 3 * creep
+
+
+@pytest.mark.parametrize("operator", ["hybrid", "stress"])
+@pytest.mark.parametrize("kind", ["layer", "channel"])
+def test_coarse_matrix_is_the_operator_on_the_aggregates_rigid_motions(kind, operator):
+    # The multigrid's coarse correction needs E = Z^T A Z for the rigid motions Z of the
+    # aggregates (two translations and the rotation about each aggregate's centre):
+    # `coarse_matrix` builds it from the pair data, without products; it must equal
+    # Z^T A Z of the matrix-free operator assembled column by column, to round-off
+    # (1e-10 of its largest entry), walls and viscosities over 1 .. 1e4 Pa s included,
+    # and be symmetric. Its band half-width must cover every entry.
+    from sph.equations import transpose_viscosity
+    from sph.implicit import coarse_matrix
+
+    from .test_implicit import _assemble
+    st = _scene(kind, "implicit", operator)
+    pa = st.pa
+    rng = np.random.default_rng(7)
+    fl = pa.kind == KIND_FLUID
+    pa.mu[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
+    pa.muw[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
+    scratch = [np.zeros(pa.n) for _ in range(4)]
+    transpose_viscosity(st.nl.n_active, pa.x, pa.z, pa.kind, pa.mu, st.nl.nbr, st.nl.nn,
+                        st.h, st.grid.periodic, st.grid.lx, pa.mut, *scratch)
+    dt = 1e-3
+    A, slots = _assemble(st, dt)
+    m = len(slots)
+    # aggregates: cells of 3 dp
+    cell = (np.floor(pa.x[slots] / (3 * st.num.dp)) * 1000
+            + np.floor(pa.z[slots] / (3 * st.num.dp)))
+    _, agg = np.unique(cell, return_inverse=True)
+    agg = agg.astype(np.int64)
+    na = agg.max() + 1
+    cnt = np.bincount(agg, minlength=na)
+    cxa = np.bincount(agg, pa.x[slots], na) / cnt
+    cza = np.bincount(agg, pa.z[slots], na) / cnt
+    Z = np.zeros((2 * m, 3 * na))
+    u = np.arange(m)
+    Z[u, 3 * agg] = 1.0
+    Z[m + u, 3 * agg + 1] = 1.0
+    Z[u, 3 * agg + 2] = -(pa.z[slots] - cza[agg])
+    Z[m + u, 3 * agg + 2] = pa.x[slots] - cxa[agg]
+    expect = Z.T @ A @ Z
+    pos = np.full(pa.n, -1, dtype=np.int64)
+    pos[slots] = u
+    pj, pdx, pdz, _, pvf, pmf, pn = st.viscous_workspace.pairs(st)
+    E = np.zeros((3 * na, 3 * na))
+    kb = coarse_matrix(slots.astype(np.int64), pos, agg, cxa, cza, pa.x, pa.z, pa.kind,
+                       pa.vol, pa.mass, st.stress_viscosity, pa.binv, pj, pdx, pdz, pvf,
+                       pmf, pn, dt, st.morris, E)
+    scale = np.abs(expect).max()
+    np.testing.assert_allclose(E, expect, rtol=0, atol=1e-10 * scale)
+    assert np.abs(E - E.T).max() <= 1e-12 * scale
+    r, c = np.nonzero(E)
+    assert kb >= 0 and np.abs(r - c).max() <= kb
