@@ -8,11 +8,13 @@ fluid particles in which two particles of a colour are more than 8h apart, so ev
 sees at most one probed column per colour) and counts the iterations of plain PCG to
 the solver's residual bound under
 
-* today's preconditioner (the scalar Morris V-cycle of `sph.implicit.AMGPreconditioner`);
-* that V-cycle plus an additive coarse correction ``Z E^-1 Z^T r`` in the rigid motions
+* the solver's preconditioner (`sph.implicit.AMGPreconditioner`: the scalar Morris
+  V-cycle plus its coarse correction in the aggregates' rigid motions), and the V-cycle
+  alone;
+* the V-cycle plus an additive coarse correction ``Z E^-1 Z^T r`` in the rigid motions
   (two translations and the rotation about the aggregate's centre) of its own
-  first-level aggregates, ``E = Z^T A Z`` (and the translations alone, and a symmetric
-  multiplicative cycle: V-cycle, coarse correction, V-cycle);
+  first-level aggregates, ``E = Z^T A Z`` from the probed operator (and the translations
+  alone, and a symmetric multiplicative cycle: V-cycle, coarse correction, V-cycle);
 * with ``--full-multigrid``, pyamg's smoothed aggregation on the whole assembled
   two-ring operator (2x2 blocks), with translations or rigid motions as near-null space.
 
@@ -21,10 +23,11 @@ Usage (from the repository root, after a `medium` workflow dam break)::
     python benchmarks/coarse_correction.py results/medium/dambreak-*/state.nc \
         --preset medium --steps 6 [--full-multigrid]
 
-Measured 2026-12-18 (medium control, 6 steps in, Dt 4.5 ms, 12 500 fluid particles):
-today 46 iterations, with the rigid-motion coarse correction 19, translations only 27,
-multiplicative 9; smoothed aggregation on the whole operator 28 (translations), 21
-(rigid motions), 16 (smoothed prolongator), set-up 160-450 ms.
+Measured 2026-12-18 (medium control, 6 steps in, Dt 4.5 ms, 12 500 fluid particles),
+before the solver took the coarse correction: the V-cycle alone 46 iterations, with the
+rigid-motion coarse correction 19, translations only 27, multiplicative 9;
+smoothed aggregation on the whole operator 28 (translations), 21 (rigid motions), 16
+(smoothed prolongator), set-up 160-450 ms.
 """
 from __future__ import annotations
 
@@ -171,15 +174,26 @@ def main() -> None:
     finally:
         implicit.AMGPreconditioner._flatten = flatten
     tu, tw, ou, ow = (np.zeros(pa.n) for _ in range(4))
+    lu = pc.lu
 
-    def today(r):
+    def solver_pc(r):
         tu[fluid], tw[fluid] = r[0::2], r[1::2]
         pc.apply(tu, tw, ou, ow)
         z = np.empty_like(r)
         z[0::2], z[1::2] = ou[fluid], ow[fluid]
         return z
 
-    print(f"today (scalar Morris V-cycle): {pcg(today)} iterations")
+    print(f"the solver's preconditioner (V-cycle + its coarse correction): "
+          f"{pcg(solver_pc)} iterations")
+
+    def today(r):                      # the scalar V-cycle alone
+        pc.lu = None
+        try:
+            return solver_pc(r)
+        finally:
+            pc.lu = lu
+
+    print(f"the scalar Morris V-cycle alone: {pcg(today)} iterations")
     # coarse spaces from today's first-level aggregates
     Am = sp.csr_matrix(store["ml"].levels[0].A)
     agg = standard_aggregation(symmetric_strength_of_connection(Am, 0.0))[0].tocsr().indices
