@@ -153,19 +153,12 @@ def test_coarse_matrix_is_the_operator_on_the_aggregates_rigid_motions(kind, ope
     # Z^T A Z of the matrix-free operator assembled column by column, to round-off
     # (1e-10 of its largest entry), walls and viscosities over 1 .. 1e4 Pa s included,
     # and be symmetric. Its band half-width must cover every entry.
-    from sph.equations import transpose_viscosity
     from sph.implicit import coarse_matrix
 
-    from .test_implicit import _assemble
+    from .test_implicit import _assemble, _spread_viscosities
     st = _scene(kind, "implicit", operator)
     pa = st.pa
-    rng = np.random.default_rng(7)
-    fl = pa.kind == KIND_FLUID
-    pa.mu[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
-    pa.muw[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
-    scratch = [np.zeros(pa.n) for _ in range(4)]
-    transpose_viscosity(st.nl.n_active, pa.x, pa.z, pa.kind, pa.mu, st.nl.nbr, st.nl.nn,
-                        st.h, st.grid.periodic, st.grid.lx, pa.mut, *scratch)
+    _spread_viscosities(st, 7)
     dt = 1e-3
     A, slots = _assemble(st, dt)
     m = len(slots)

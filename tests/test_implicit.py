@@ -40,6 +40,20 @@ def _scene(kind: str, viscosity: str, operator: str = "hybrid", plate: float = 0
     return Stepper(pa, phases, num, sc.domain)
 
 
+def _spread_viscosities(st: Stepper, seed: int, same_wall: bool = False) -> None:
+    """Viscosities log-uniform over 1 .. 1e4 Pa s (a yielded bed under a capped plug,
+    section 2.6) on the fluid particles, the wall ghosts' too (equal to the particles'
+    with ``same_wall``), and the transpose part's viscosity made from them."""
+    pa = st.pa
+    rng = np.random.default_rng(seed)
+    fl = pa.kind == KIND_FLUID
+    pa.mu[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
+    pa.muw[fl] = pa.mu[fl] if same_wall else 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
+    scratch = [np.zeros(pa.n) for _ in range(4)]      # the q arrays are not needed here
+    transpose_viscosity(st.nl.n_active, pa.x, pa.z, pa.kind, pa.mu, st.nl.nbr, st.nl.nn,
+                        st.h, st.grid.periodic, st.grid.lx, pa.mut, *scratch)
+
+
 def _assemble(st: Stepper, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """The matrix ``M + dt K`` over the fluid unknowns (u then w of each fluid slot),
     column by column from the matrix-free product; and the fluid slots."""
@@ -69,13 +83,8 @@ def test_operator_symmetric_positive_with_exact_diagonal_blocks(kind, operator):
     # over the 1 .. 1e4 Pa s of a yielded bed under a capped plug (section 2.6).
     st = _scene(kind, "implicit", operator)
     pa = st.pa
-    rng = np.random.default_rng(7)
     fl = pa.kind == KIND_FLUID
-    pa.mu[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
-    pa.muw[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
-    scratch = [np.zeros(pa.n) for _ in range(4)]      # the q arrays are not needed here
-    transpose_viscosity(st.nl.n_active, pa.x, pa.z, pa.kind, pa.mu, st.nl.nbr, st.nl.nn,
-                        st.h, st.grid.periodic, st.grid.lx, pa.mut, *scratch)
+    _spread_viscosities(st, 7)
     dt = 1e-4
     A, slots = _assemble(st, dt)
     m = len(slots)
@@ -171,13 +180,7 @@ def test_solve_error_within_tolerance_when_stopped_by_the_energy_estimate(precon
     # returned iterate is ENERGY_DELAY iterations past the one estimated.
     st = _scene("layer", "implicit", nz=10)
     pa = st.pa
-    rng = np.random.default_rng(11)
-    fl = pa.kind == KIND_FLUID
-    pa.mu[fl] = 10.0 ** rng.uniform(0.0, 4.0, fl.sum())
-    pa.muw[fl] = pa.mu[fl]
-    scratch = [np.zeros(pa.n) for _ in range(4)]
-    transpose_viscosity(st.nl.n_active, pa.x, pa.z, pa.kind, pa.mu, st.nl.nbr, st.nl.nn,
-                        st.h, st.grid.periodic, st.grid.lx, pa.mut, *scratch)
+    _spread_viscosities(st, 11, same_wall=True)
     dt = 2e-2
     A, slots = _assemble(st, dt)
     m = len(slots)
