@@ -20,8 +20,9 @@ Hence ``K = hess Psi`` is symmetric, and each step solves
 with ``v*`` the velocity after the explicit forces, the viscosities ``mu_i`` (and the
 wall ghosts' ``muw_i``) frozen at the state of the force evaluation (one Picard
 iteration), positions, densities and the neighbour list frozen too. The matrix is never
-formed: a product is two gather passes over the list (`visc_gradient`, `visc_apply`).
-The preconditioner is the exact 2x2 diagonal block of ``M + dt K`` per particle (built
+formed: a product is two gather passes (`visc_gradient`, `visc_apply`) over the pair
+data of the frozen state, made once per solve (`visc_pairs`).
+The block-Jacobi preconditioner is the exact 2x2 diagonal block of ``M + dt K`` per particle (built
 in the first product's gradient pass, `visc_gradient`), which equilibrates the 10^4
 spread of ``mu``.
 
