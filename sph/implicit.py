@@ -498,140 +498,207 @@ def _v_cycle_one(nlev, size, aoff, aptr, apos, aind, adat, poff, pptr, pind, pda
 
 
 COARSE_LOCAL = 24
+# `coarse_matrix` sums in this many fixed chunks of the unknowns, one thread each: a fixed
+# order of the sums whatever the thread count (1- and 2-thread runs are bitwise the same)
+COARSE_CHUNKS = 4
 
 
-@kernel
+@kernel(parallel=True)
+def coarse_band(fluid, pos, agg, kind, pj, pn, spread):
+    """The band half-width of `coarse_matrix`'s ``E`` (``|row - column|`` at most): each
+    particle couples the aggregates its ring touches, 3 unknowns each."""
+    for u in prange(fluid.shape[0]):
+        i = fluid[u]
+        lo = agg[u]
+        hi = lo
+        for k in range(pn[i]):
+            j = pj[i, k]
+            if kind[j] == KIND_FLUID:
+                a = agg[pos[j]]
+                lo = min(lo, a)
+                hi = max(hi, a)
+        spread[u] = hi - lo
+    kb = 0
+    for u in range(fluid.shape[0]):
+        kb = max(kb, 3 * spread[u] + 2)
+    return kb
+
+
+@kernel(parallel=True)
 def coarse_matrix(fluid, pos, agg, cxa, cza, x, z, kind, vol, mass, mus, binv, pj, pdx, pdz,
-                  pvf, pmf, pn, dt, morris, E):
-    """``E += Z^T (M + dt K) Z`` for the rigid motions ``Z`` of the aggregates ``agg`` (of
+                  pvf, pmf, pn, dt, morris, kb, Ec):
+    """``E = Z^T (M + dt K) Z`` for the rigid motions ``Z`` of the aggregates ``agg`` (of
     the fluid unknowns ``fluid``; columns ``3a + m``: the translations in x and z and the
     rotation about the aggregate's centre ``(cxa, cza)``), from the pair data of
     `visc_pairs`: the mass, the Morris part ``(K_M v)_i = -V_i (sum_j k_ij (v_i - v_j) +
     sum_b k_ib v_i)`` and the stress part ``sum_i V_i mus_i binv_i^2 g_i(v) : g_i(w)^T``
     (``hybrid``; ``g_i(v) : (g_i(w) + g_i(w)^T)`` for ``stress``) with ``g_i`` the
     gradient rows of `visc_gradient` (walls at rest), over the at most `COARSE_LOCAL`
-    aggregates a particle's ring touches. Serial: the sums are in a fixed order. Returns
-    the band half-width of what it wrote (``|row - column|`` at most), -1 where a ring
-    touches more aggregates than that."""
+    aggregates a particle's ring touches. ``E`` is banded (half-width ``kb``, from
+    `coarse_band`): ``Ec[c, r, kb + col - r]`` holds chunk ``c``'s share of ``E[r,
+    col]``, `COARSE_CHUNKS` contiguous chunks of the unknowns, each summed in a fixed
+    order (`band_rows` adds them). Returns 0, or -1 where a ring touches more aggregates
+    than `COARSE_LOCAL`."""
     nf = fluid.shape[0]
-    kb = 0
-    la = np.empty(COARSE_LOCAL, dtype=np.int64)
-    g = np.empty((COARSE_LOCAL, 3, 4))
-    zi = np.empty((3, 2))
-    zj = np.empty((3, 2))
-    for u in range(nf):
-        i = fluid[u]
-        ai = agg[u]
-        zi[0, 0] = 1.0
-        zi[0, 1] = 0.0
-        zi[1, 0] = 0.0
-        zi[1, 1] = 1.0
-        zi[2, 0] = -(z[i] - cza[ai])
-        zi[2, 1] = x[i] - cxa[ai]
-        mi = mass[i]
-        vi = vol[i]
-        for n in range(3):
-            for m in range(3):
-                E[3 * ai + n, 3 * ai + m] += mi * (zi[n, 0] * zi[m, 0]
-                                                   + zi[n, 1] * zi[m, 1])
-        nl = 1
-        la[0] = ai
-        for q in range(COARSE_LOCAL):
-            for m in range(3):
-                for c in range(4):
-                    g[q, m, c] = 0.0
-        sdiag = 0.0
-        sx = 0.0
-        sz = 0.0
-        for k in range(pn[i]):
-            j = pj[i, k]
-            dx = pdx[i, k]
-            dz = pdz[i, k]
-            vf = pvf[i, k]
-            sx += vf * dx
-            sz += vf * dz
-            if morris:
-                sdiag += pmf[i, k]
-            if kind[j] != KIND_FLUID:
-                continue
-            aj = agg[pos[j]]
-            zj[0, 0] = 1.0
-            zj[0, 1] = 0.0
-            zj[1, 0] = 0.0
-            zj[1, 1] = 1.0
-            zj[2, 0] = -(z[j] - cza[aj])
-            zj[2, 1] = x[j] - cxa[aj]
-            kb = max(kb, abs(3 * (aj - ai)) + 2)
-            if morris:
-                c = dt * vi * pmf[i, k]
-                for n in range(3):
-                    for m in range(3):
-                        E[3 * ai + n, 3 * aj + m] += c * (zi[n, 0] * zj[m, 0]
-                                                          + zi[n, 1] * zj[m, 1])
-            q = 0
-            while q < nl and la[q] != aj:
-                q += 1
-            if q == nl:
-                if nl == COARSE_LOCAL:
-                    return -1
-                la[nl] = aj
-                nl += 1
-            for m in range(3):
-                g[q, m, 0] += vf * zj[m, 0] * dx
-                g[q, m, 1] += vf * zj[m, 0] * dz
-                g[q, m, 2] += vf * zj[m, 1] * dx
-                g[q, m, 3] += vf * zj[m, 1] * dz
-        if morris:
-            c = -dt * vi * sdiag
+    nc = Ec.shape[0]
+    bad = np.zeros(nc, dtype=np.int64)
+    for c in prange(nc):
+        Ek = Ec[c]
+        for r in range(Ek.shape[0]):
+            for q in range(Ek.shape[1]):
+                Ek[r, q] = 0.0
+        la = np.empty(COARSE_LOCAL, dtype=np.int64)
+        g = np.empty((COARSE_LOCAL, 3, 4))
+        zi = np.empty((3, 2))
+        zj = np.empty((3, 2))
+        for u in range(c * nf // nc, (c + 1) * nf // nc):
+            i = fluid[u]
+            ai = agg[u]
+            zi[0, 0] = 1.0
+            zi[0, 1] = 0.0
+            zi[1, 0] = 0.0
+            zi[1, 1] = 1.0
+            zi[2, 0] = -(z[i] - cza[ai])
+            zi[2, 1] = x[i] - cxa[ai]
+            mi = mass[i]
+            vi = vol[i]
             for n in range(3):
                 for m in range(3):
-                    E[3 * ai + n, 3 * ai + m] += c * (zi[n, 0] * zi[m, 0]
-                                                  + zi[n, 1] * zi[m, 1])
-        for m in range(3):
-            g[0, m, 0] -= zi[m, 0] * sx
-            g[0, m, 1] -= zi[m, 0] * sz
-            g[0, m, 2] -= zi[m, 1] * sx
-            g[0, m, 3] -= zi[m, 1] * sz
-        lo = ai
-        hi = ai
-        for q in range(1, nl):
-            lo = min(lo, la[q])
-            hi = max(hi, la[q])
-        kb = max(kb, 3 * (hi - lo) + 2)
-        w = dt * vi * mus[i] * binv[i] * binv[i]
-        for l1 in range(nl):
-            for m1 in range(3):
-                a = g[l1, m1]
-                r = 3 * la[l1] + m1
-                for l2 in range(nl):
-                    for m2 in range(3):
-                        b = g[l2, m2]
-                        # g_a : g_b^T (hybrid) or g_a : (g_b + g_b^T) (stress)
-                        s = a[0] * b[0] + a[1] * b[2] + a[2] * b[1] + a[3] * b[3]
-                        if not morris:
-                            s += a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
-                        E[r, 3 * la[l2] + m2] += w * s
-    return kb
+                    Ek[3 * ai + n, kb + m - n] += mi * (zi[n, 0] * zi[m, 0]
+                                                        + zi[n, 1] * zi[m, 1])
+            nl = 1
+            la[0] = ai
+            for q in range(COARSE_LOCAL):
+                for m in range(3):
+                    for e in range(4):
+                        g[q, m, e] = 0.0
+            sdiag = 0.0
+            sx = 0.0
+            sz = 0.0
+            for k in range(pn[i]):
+                j = pj[i, k]
+                dx = pdx[i, k]
+                dz = pdz[i, k]
+                vf = pvf[i, k]
+                sx += vf * dx
+                sz += vf * dz
+                if morris:
+                    sdiag += pmf[i, k]
+                if kind[j] != KIND_FLUID:
+                    continue
+                aj = agg[pos[j]]
+                zj[0, 0] = 1.0
+                zj[0, 1] = 0.0
+                zj[1, 0] = 0.0
+                zj[1, 1] = 1.0
+                zj[2, 0] = -(z[j] - cza[aj])
+                zj[2, 1] = x[j] - cxa[aj]
+                if morris:
+                    f = dt * vi * pmf[i, k]
+                    for n in range(3):
+                        for m in range(3):
+                            Ek[3 * ai + n, kb + 3 * (aj - ai) + m - n] += f * (
+                                zi[n, 0] * zj[m, 0] + zi[n, 1] * zj[m, 1])
+                q = 0
+                while q < nl and la[q] != aj:
+                    q += 1
+                if q == nl:
+                    if nl == COARSE_LOCAL:
+                        bad[c] = 1
+                        break
+                    la[nl] = aj
+                    nl += 1
+                for m in range(3):
+                    g[q, m, 0] += vf * zj[m, 0] * dx
+                    g[q, m, 1] += vf * zj[m, 0] * dz
+                    g[q, m, 2] += vf * zj[m, 1] * dx
+                    g[q, m, 3] += vf * zj[m, 1] * dz
+            if morris:
+                f = -dt * vi * sdiag
+                for n in range(3):
+                    for m in range(3):
+                        Ek[3 * ai + n, kb + m - n] += f * (zi[n, 0] * zi[m, 0]
+                                                           + zi[n, 1] * zi[m, 1])
+            for m in range(3):
+                g[0, m, 0] -= zi[m, 0] * sx
+                g[0, m, 1] -= zi[m, 0] * sz
+                g[0, m, 2] -= zi[m, 1] * sx
+                g[0, m, 3] -= zi[m, 1] * sz
+            w = dt * vi * mus[i] * binv[i] * binv[i]
+            for l1 in range(nl):
+                for m1 in range(3):
+                    a = g[l1, m1]
+                    r = 3 * la[l1] + m1
+                    for l2 in range(nl):
+                        for m2 in range(3):
+                            b = g[l2, m2]
+                            # g_a : g_b^T (hybrid) or g_a : (g_b + g_b^T) (stress)
+                            t = a[0] * b[0] + a[1] * b[2] + a[2] * b[1] + a[3] * b[3]
+                            if not morris:
+                                t += a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3]
+                            Ek[r, kb + 3 * la[l2] + m2 - r] += w * t
+    return -1 if bad.any() else 0
 
 
 @kernel
-def band_to_csc(E, kb, data, indices, indptr):
-    """The entries of ``E`` within ``kb`` of the diagonal as a CSC matrix (column by
-    column, rows ascending; exact zeros dropped), zeroing them in ``E`` (which is all
-    zero afterwards: every entry lies in the band); returns the number of entries."""
-    m = E.shape[0]
-    p = 0
-    for c in range(m):
-        indptr[c] = p
-        for r in range(max(0, c - kb), min(m, c + kb + 1)):
-            v = E[r, c]
-            if v != 0.0:
-                data[p] = v
-                indices[p] = r
-                p += 1
-                E[r, c] = 0.0
-    indptr[m] = p
-    return p
+def band_rows(Ec, kb, B):
+    """The lower band of the symmetric ``E`` of `coarse_matrix` (its chunks ``Ec`` added
+    in order) by rows, ``B[i, kb + k - i] = E[i, k]`` for ``i - kb <= k <= i``; an empty
+    (zero) diagonal entry (a one-particle aggregate has no rotation) becomes 1, a
+    decoupled unknown."""
+    nc, m, _ = Ec.shape
+    for i in range(m):
+        for d in range(kb + 1):
+            k = i - kb + d
+            s = 0.0
+            if k >= 0:                     # else the band's unused corner
+                for c in range(nc):
+                    s += Ec[c, i, d]
+            B[i, d] = s
+        if B[i, kb] == 0.0:
+            B[i, kb] = 1.0
+
+
+@kernel
+def band_cholesky(B):
+    """``E = L L^T`` in place in the row band of `band_rows` (``B[i, kb + k - i] =
+    L[i, k]``). Returns 0, or ``i + 1`` where row ``i`` finds ``E`` not positive definite.
+
+    Hand-written (30 lines) rather than LAPACK's ``dpbtrf``: OpenBLAS's threads, woken by
+    it and ``dpbtrs`` in every iteration, fought numba's and made the solve 1.9 x slower
+    (medium control, 2026-12-18); serial, the factorisation takes about 0.5 ms."""
+    m, w = B.shape
+    kb = w - 1
+    for i in range(m):
+        for k in range(max(0, i - kb), i + 1):
+            # L[i, k] = (E[i, k] - sum_{l < k} L[i, l] L[k, l]) / L[k, k]
+            s = B[i, kb + k - i]
+            for q in range(max(0, i - kb), k):
+                s -= B[i, kb + q - i] * B[k, kb + q - k]
+            if k < i:
+                B[i, kb + k - i] = s / B[k, kb]
+            elif s > 0.0:
+                B[i, kb] = math.sqrt(s)
+            else:
+                return i + 1
+    return 0
+
+
+@kernel
+def band_solve(B, y):
+    """``y = E^-1 y`` in place from the factor of `band_cholesky`."""
+    m, w = B.shape
+    kb = w - 1
+    for i in range(m):                     # L t = y
+        s = y[i]
+        for k in range(max(0, i - kb), i):
+            s -= B[i, kb + k - i] * y[k]
+        y[i] = s / B[i, kb]
+    for i in range(m - 1, -1, -1):         # L^T x = t
+        s = y[i]
+        for r in range(i + 1, min(m, i + kb + 1)):
+            s -= B[r, kb + i - r] * y[r]
+        y[i] = s / B[i, kb]
 
 
 @kernel
@@ -687,18 +754,18 @@ class AMGPreconditioner:
     cycle cannot see the stress part of the operator (two-ring; the hybrid operator is
     ``2 mu |sym G|^2``, which a rigid rotation of a plug does not load while a Laplacian
     does), so the additive correction adds, per aggregate, its two translations and its
-    rotation about its centre (`coarse_matrix` assembles ``E`` from the pair data,
-    `scipy.sparse.linalg.splu` factors it: it is banded, the aggregates lie along the
-    flume): on the medium control 34 -> 16 iterations per solve (README *Time
-    stepping*). The sum of two symmetric positive (semi-)definite maps is one, so CG
-    keeps its guarantees. Built afresh for every solve: the preconditioner then depends
-    on the state alone, so a resumed, restarted or re-run segment repeats its numbers
-    exactly."""
+    rotation about its centre (`coarse_matrix` assembles ``E`` from the pair data; it is
+    banded, the aggregates lie along the flume, and `band_cholesky` factors it; should
+    it not be positive definite, that solve goes without the correction): on the medium
+    control 34 -> 16 iterations per solve (README *Time stepping*). The sum of two
+    symmetric positive (semi-)definite maps is one, so CG keeps its guarantees. Built
+    afresh for every solve: the preconditioner then depends on the state alone, so a
+    resumed, restarted or re-run segment repeats its numbers exactly."""
 
     def __init__(self):
         self.builds = 0
         self._cols = None
-        self.lu = None
+        self.chol = None
         self._ebuf = np.zeros(0)
 
     def setup(self, st, pairs, dt, d00, d01, d11) -> None:
@@ -726,8 +793,12 @@ class AMGPreconditioner:
         csr_rows(fluid, pos, self._cols, self._vals, indptr, indices, data)
         A = sp.csr_array((data, indices, indptr), shape=(fluid.size, fluid.size))
         A.has_canonical_format = True
+        # B = 1 is the Morris part's null space already (its rows sum to the mass alone):
+        # pyamg's default smoothing of it changed no iteration count and cost 30 % of the
+        # set-up (medium control, 2026-12-18)
         ml = pyamg.smoothed_aggregation_solver(A, B=np.ones((fluid.size, 1)), smooth=None,
-                                               max_coarse=50, keep=True)
+                                               improve_candidates=None, max_coarse=50,
+                                               keep=True)
         self.builds += 1
         self._flatten(ml)
         self.slots = fluid
@@ -737,9 +808,7 @@ class AMGPreconditioner:
     def _coarse_setup(self, st, pairs, dt, ml, fluid, pos) -> None:
         """The coarse correction in the rigid motions of the first level's aggregates
         (class docstring): ``E = Z^T A Z`` assembled (`coarse_matrix`) and factored."""
-        import scipy.sparse as sp
-        from scipy.sparse.linalg import splu
-        self.lu = None
+        self.chol = None
         if len(ml.levels) < 2:
             return
         pa = st.pa
@@ -749,25 +818,23 @@ class AMGPreconditioner:
         self.cxa = np.bincount(agg, pa.x[fluid], na) / cnt
         self.cza = np.bincount(agg, pa.z[fluid], na) / cnt
         m = 3 * na
-        if self._ebuf.size < m * m:
-            self._ebuf = np.zeros(m * m)
-        E = self._ebuf[:m * m].reshape(m, m)           # all zero between solves
         pj, pdx, pdz, _, pvf, pmf, pn = pairs
-        kb = coarse_matrix(fluid.astype(np.int64), pos.astype(np.int64), agg, self.cxa,
-                           self.cza, pa.x, pa.z, pa.kind, pa.vol, pa.mass,
-                           st.stress_viscosity, pa.binv, pj, pdx, pdz, pvf, pmf, pn, dt,
-                           st.morris, E)
-        if kb < 0:                        # a ring over more aggregates than it holds
-            E[:] = 0.0
+        fl, ps = fluid.astype(np.int64), pos.astype(np.int64)
+        kb = min(coarse_band(fl, ps, agg, pa.kind, pj, pn, np.empty(fluid.size, np.int64)),
+                 m - 1)
+        size = COARSE_CHUNKS * m * (2 * kb + 1)
+        if self._ebuf.size < size:
+            self._ebuf = np.empty(size)
+        Ec = self._ebuf[:size].reshape(COARSE_CHUNKS, m, 2 * kb + 1)
+        if coarse_matrix(fl, ps, agg, self.cxa, self.cza, pa.x, pa.z, pa.kind, pa.vol,
+                         pa.mass, st.stress_viscosity, pa.binv, pj, pdx, pdz, pvf, pmf, pn,
+                         dt, st.morris, kb, Ec) < 0:
+            return                        # a ring over more aggregates than it holds
+        B = np.empty((m, kb + 1))
+        band_rows(Ec, kb, B)
+        if band_cholesky(B) != 0:         # not positive definite: no correction this solve
             return
-        # a one-particle aggregate has no rotation: its empty row and column become 1
-        empty = np.flatnonzero(np.diag(E) <= 0.0)
-        E[empty, empty] = 1.0
-        cap = m * (2 * kb + 1)
-        data, indices = np.empty(cap), np.empty(cap, dtype=np.int32)
-        indptr = np.empty(m + 1, dtype=np.int32)
-        nz = band_to_csc(E, kb, data, indices, indptr)
-        self.lu = splu(sp.csc_matrix((data[:nz], indices[:nz], indptr), shape=(m, m)))
+        self.chol = B
         self.agg = agg
         self._y = np.zeros(3 * na)
 
@@ -818,12 +885,13 @@ class AMGPreconditioner:
                 self.poff, self.pptr, self.pind, self.pdat, self.cinv, self.boff, self._b,
                 self._x, self._r)
         scatter_pair(self.slots, self._x, zu, zw)
-        if self.lu is not None:
+        if self.chol is not None:
             pa = self._pa
             coarse_restrict(self.slots, self.agg, self.cxa, self.cza, pa.x, pa.z, ru, rw,
                             self._y)
-            y = self.lu.solve(self._y)
-            coarse_prolong(self.slots, self.agg, self.cxa, self.cza, pa.x, pa.z, y, zu, zw)
+            band_solve(self.chol, self._y)
+            coarse_prolong(self.slots, self.agg, self.cxa, self.cza, pa.x, pa.z, self._y, zu,
+                           zw)
 
 
 ENERGY_DELAY = 4

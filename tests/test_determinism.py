@@ -11,11 +11,14 @@ from sph.scenes import build_scene
 from ._tiny import tiny
 
 
-def _run(threads, steps=300, scheme="acoustic"):
+def _run(threads, steps=300, scheme="acoustic", preconditioner=None):
     before = numba.get_num_threads()      # one under pytest-xdist (tests/conftest.py)
     numba.set_num_threads(threads)
+    cfg = tiny(scheme)
+    if preconditioner:
+        cfg["numerics"]["viscous_preconditioner"] = preconditioner
     try:
-        run = Run.from_config(validate(tiny(scheme)))
+        run = Run.from_config(validate(cfg))
         sc = build_scene(run.config["scene"], run.phases, run.numerics)
         st = Stepper(sc.particles, run.phases, run.numerics, sc.domain)
         for _ in range(steps):
@@ -36,6 +39,18 @@ def test_bitwise_identical_for_1_and_2_threads(scheme):
     for k in a:
         assert np.array_equal(a[k], b[k]), f"{k} differs between 1 and 2 threads"
     assert sa.t == sb.t
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
+def test_multigrid_bitwise_identical_for_1_and_2_threads():
+    # the multigrid preconditioner with its coarse correction (parallel V-cycle and
+    # coarse-matrix chunks): its sums must not depend on the thread count either
+    a, sa = _run(1, 25, "dual", "amg")
+    b, sb = _run(2, 25, "dual", "amg")
+    pc = sa.viscous_workspace._amg_pc
+    assert pc is not None and pc.builds > 0 and pc.chol is not None
+    for k in a:
+        assert np.array_equal(a[k], b[k]), f"{k} differs between 1 and 2 threads"
 
 
 def test_repeatable(scheme):

@@ -153,7 +153,7 @@ def test_coarse_matrix_is_the_operator_on_the_aggregates_rigid_motions(kind, ope
     # Z^T A Z of the matrix-free operator assembled column by column, to round-off
     # (1e-10 of its largest entry), walls and viscosities over 1 .. 1e4 Pa s included,
     # and be symmetric. Its band half-width must cover every entry.
-    from sph.implicit import coarse_matrix
+    from sph.implicit import COARSE_CHUNKS, coarse_band, coarse_matrix
 
     from .test_implicit import _assemble, _spread_viscosities
     st = _scene(kind, "implicit", operator)
@@ -181,12 +181,65 @@ def test_coarse_matrix_is_the_operator_on_the_aggregates_rigid_motions(kind, ope
     pos = np.full(pa.n, -1, dtype=np.int64)
     pos[slots] = u
     pj, pdx, pdz, _, pvf, pmf, pn = st.viscous_workspace.pairs(st)
-    E = np.zeros((3 * na, 3 * na))
-    kb = coarse_matrix(slots.astype(np.int64), pos, agg, cxa, cza, pa.x, pa.z, pa.kind,
-                       pa.vol, pa.mass, st.stress_viscosity, pa.binv, pj, pdx, pdz, pvf,
-                       pmf, pn, dt, st.morris, E)
+    fl = slots.astype(np.int64)
+    kb = coarse_band(fl, pos, agg, pa.kind, pj, pn, np.empty(m, np.int64))
+    mc = 3 * na
+    kb = min(kb, mc - 1)
+    Ec = np.full((COARSE_CHUNKS, mc, 2 * kb + 1), np.nan)     # the kernel zeroes it
+    assert coarse_matrix(fl, pos, agg, cxa, cza, pa.x, pa.z, pa.kind, pa.vol, pa.mass,
+                         st.stress_viscosity, pa.binv, pj, pdx, pdz, pvf, pmf, pn, dt,
+                         st.morris, kb, Ec) == 0
+    # the band unpacked: every entry of Z^T A Z lies in it (else it is missed)
+    E = np.zeros((mc, mc))
+    rows = np.arange(mc)
+    for d in range(-kb, kb + 1):
+        ok = (rows + d >= 0) & (rows + d < mc)
+        E[rows[ok], rows[ok] + d] = Ec[:, rows[ok], kb + d].sum(axis=0)
     scale = np.abs(expect).max()
     np.testing.assert_allclose(E, expect, rtol=0, atol=1e-10 * scale)
     assert np.abs(E - E.T).max() <= 1e-12 * scale
-    r, c = np.nonzero(E)
-    assert kb >= 0 and np.abs(r - c).max() <= kb
+
+
+def _chunks(E, kb, nc=3):
+    """``E`` in `coarse_matrix`'s chunked band layout, split in ``nc`` random shares."""
+    m = E.shape[0]
+    Ec = np.zeros((nc, m, 2 * kb + 1))
+    w = np.random.default_rng(0).uniform(0.0, 1.0, (nc, m, m))
+    w /= w.sum(axis=0)
+    for r in range(m):
+        for c in range(max(0, r - kb), min(m, r + kb + 1)):
+            Ec[:, r, kb + c - r] = w[:, r, c] * E[r, c]
+    return Ec
+
+
+def test_band_cholesky_solves_the_coarse_system():
+    # The coarse correction factors E (banded, symmetric positive definite) with the
+    # hand-written banded Cholesky of sph.implicit: the band taken from E's chunks
+    # (`coarse_matrix`'s layout, added; empty diagonal entries become 1) and
+    # E^-1 y must agree with a dense solve to round-off (1e-10 relative: E's condition
+    # number here is below 1e3); an indefinite E is reported, not factored.
+    from sph.implicit import band_cholesky, band_rows, band_solve
+    rng = np.random.default_rng(3)
+    m, kb = 60, 7
+    F = np.zeros((m, m))
+    for d in range(kb + 1):
+        F += np.diag(rng.uniform(-1.0, 1.0, m - d), -d)
+    E = F @ F.T + 0.5 * np.eye(m)
+    E[np.abs(np.subtract.outer(np.arange(m), np.arange(m))) > kb] = 0.0
+    E += 2.0 * kb * np.eye(m)                 # diagonally dominant after the trim
+    E[[5, 40], :] = 0.0                       # two empty unknowns
+    E[:, [5, 40]] = 0.0
+    expect = E.copy()
+    expect[[5, 40], [5, 40]] = 1.0
+    B = np.full((m, kb + 1), np.nan)
+    band_rows(_chunks(E, kb), kb, B)
+    assert band_cholesky(B) == 0
+    y = rng.standard_normal(m)
+    x = y.copy()
+    band_solve(B, x)
+    np.testing.assert_allclose(x, np.linalg.solve(expect, y), rtol=1e-10, atol=1e-12)
+    bad = expect.copy()
+    bad[20, 20] = -1.0
+    B2 = np.empty((m, kb + 1))
+    band_rows(_chunks(bad, kb), kb, B2)
+    assert band_cholesky(B2) == 21
