@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import copy
 import csv
+import json
+import logging
 import math
 from pathlib import Path
 
@@ -32,6 +34,8 @@ import xarray as xr
 
 from .io import code_version, write_json
 from .scenes.flume import snap_to_lattice
+
+log = logging.getLogger("sph")
 
 
 class CalibrationError(ValueError):
@@ -110,14 +114,39 @@ def gate_for_arrival(t: np.ndarray, travel: np.ndarray, t_target: float, x_targe
     return snap_to_lattice(x_target - d, dp), d, speed
 
 
+def _finished(folder: Path, config: dict) -> dict | None:
+    """The record of a completed run of ``config`` by this code in ``folder``, or None."""
+    try:
+        rec = json.loads((folder / "run.json").read_text())
+    except (OSError, ValueError):
+        return None
+    same = rec.get("config") == json.loads(json.dumps(config))
+    if (rec.get("status") == "completed" and same and (folder / "frames.nc").exists()
+            and rec.get("code_version") == code_version()):
+        return rec
+    return None
+
+
 def calibrate(config: dict, outdir: str | Path, observations: str | Path,
               threads: int | None = None, verify: bool = True,
-              progress: str = "none") -> dict:
+              progress: str = "none", resume: bool = False) -> dict:
     """Calibrate ``scene.x_gate`` of the dam-break run ``config`` (resolved run file)
     against the ``dambreak_arrival`` observation; returns (and writes to
     ``outdir/calibration.json``) the record. Runs the trial into ``outdir/trial`` and,
-    with ``verify``, the dam break from the calibrated gate into ``outdir/verify``."""
+    with ``verify``, the dam break from the calibrated gate into ``outdir/verify``.
+
+    With ``resume`` a killed calibration goes on where it stopped: a run already
+    completed there (same run file, same code version) is reused, a killed one resumes
+    from its checkpoint (`sph.simulation.run_simulation`, ``resume``)."""
     from .simulation import run_simulation
+
+    def run(cfg: dict, folder: Path) -> dict:
+        done = _finished(folder, cfg) if resume else None
+        if done is not None:
+            log.info("calibration: reusing the completed run in %s", folder)
+            return done
+        return run_simulation(cfg, folder, progress=progress, threads=threads,
+                              resume=resume)
 
     scene = config["scene"]
     if scene.get("type") != "flume" or float(scene.get("bed_depth", 0.0)) != 0.0:
@@ -131,7 +160,7 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
     trial = copy.deepcopy(config)
     trial["time"].pop("stop_at_front_x", None)
     trial["time"].update(t_end=t_target + 0.5, output_interval=0.02)
-    rec = run_simulation(trial, outdir / "trial", progress=progress, threads=threads)
+    rec = run(trial, outdir / "trial")
     if rec["status"] != "completed":
         raise CalibrationRunFailed(f"the trial run failed: {rec['failure']['message']}")
     x_trial = float(rec["scene"]["x_gate"])     # as the flume laid it out (on the lattice)
@@ -155,7 +184,7 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
         check = copy.deepcopy(config)
         check["scene"]["x_gate"] = x_gate
         check["time"].update(stop_at_front_x=x_target, t_end=t_target + 2.0)
-        vrec = run_simulation(check, outdir / "verify", progress=progress, threads=threads)
+        vrec = run(check, outdir / "verify")
         if vrec["status"] != "completed":
             raise CalibrationRunFailed("the verification run failed: "
                                        f"{vrec['failure']['message']}")

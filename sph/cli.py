@@ -89,7 +89,8 @@ def _cmd_calibrate(args) -> int:
     try:
         cfg = load(args.run_file)
         rec = calibrate(cfg, args.output, args.observations, threads=args.threads,
-                        verify=not args.no_verify, progress=args.progress)
+                        verify=not args.no_verify, progress=args.progress,
+                        resume=args.resume)
         if args.record is not None:
             record_calibration(args.record, args.preset, rec)
     except (ConfigError, CalibrationError) as exc:
@@ -295,6 +296,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the observations table (default config/observations.tsv)")
     k.add_argument("--no-verify", action="store_true",
                    help="skip the run that checks the arrival from the calibrated gate")
+    k.add_argument("--resume", action="store_true",
+                   help="go on with a killed calibration in OUTDIR: reuse its completed "
+                   "runs (same run file and code version), resume the killed one from its "
+                   "checkpoint")
     k.add_argument("--record", metavar="TSV", default=None,
                    help="write the calibrated gate as PRESET's row of this table "
                    "(config/calibration.tsv, which the workflow reads); with --preset")

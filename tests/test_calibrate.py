@@ -118,3 +118,32 @@ def test_calibrate_refuses_a_flume_with_a_bed(tmp_path, capsys):
         "k: 35.0, n: 0.33, mu_reg: 10000.0}\n"))
     assert main(["calibrate", str(f), "-o", str(tmp_path / "c")]) == 2
     assert "bed_depth 0" in capsys.readouterr().err
+
+
+def test_a_killed_calibration_resumes_and_reuses_its_completed_runs(tmp_path, monkeypatch):
+    # `--resume` (and the workflow's rule): the trial run completed before the kill is
+    # reused, not rerun, and gives the same gate; a run file changed since is run afresh,
+    # and every run goes through run_simulation's own checkpoint resume
+    import sph.simulation
+    from sph.calibrate import calibrate
+    from sph.config import load
+    obs = tmp_path / "obs.tsv"
+    obs.write_text("quantity\tclock\tt_s\tx_m\tt_tolerance_s\tsource\n"
+                   "dambreak_arrival\tgate\t0.4\t-0.9\t0.02\ttest\n")
+    cfg = load(_dambreak(tmp_path, -1.26))
+    real = sph.simulation.run_simulation
+    calls = []
+
+    def counted(config, outdir, **kw):
+        calls.append((Path(outdir).name, kw.get("resume")))
+        return real(config, outdir, **kw)
+
+    monkeypatch.setattr(sph.simulation, "run_simulation", counted)
+    a = calibrate(cfg, tmp_path / "cal", obs, threads=1, verify=False, resume=True)
+    assert calls == [("trial", True)]
+    b = calibrate(cfg, tmp_path / "cal", obs, threads=1, verify=False, resume=True)
+    assert calls == [("trial", True)]                  # reused
+    assert b["x_gate"] == a["x_gate"] and b["trial_arrival_s"] == a["trial_arrival_s"]
+    cfg2 = load(_dambreak(tmp_path, -1.10))
+    calibrate(cfg2, tmp_path / "cal", obs, threads=1, verify=False, resume=True)
+    assert calls == [("trial", True), ("trial", True)]  # another gate: run again

@@ -19,8 +19,9 @@ out.mkdir(parents=True, exist_ok=True)
 Path(snakemake.output.runfile).write_text(yaml.safe_dump(raw, sort_keys=False))
 try:
     cfg = validate(raw, source=snakemake.output.runfile)
+    # resume: a killed job (a cluster time limit) goes on from its runs' checkpoints
     rec = calibrate(cfg, out, snakemake.params.observations, threads=snakemake.threads,
-                    progress="log")
+                    progress="log", resume=True)
     record_calibration(snakemake.params.table, snakemake.wildcards.res, rec)
 except (ConfigError, CalibrationError) as exc:
     log.error("calibration of %s refused or failed: %s", snakemake.wildcards.res, exc)
