@@ -10,7 +10,9 @@ number's discretisation error:
   medium 2, fine 1 mm): the observed order ``p = ln(|f1 - f2| / |f2 - f3|) / ln r`` and
   the Richardson estimate ``f_R = f3 + (f3 - f2) / (r^p - 1)`` (Roache 1998; the order is
   only reported where the differences do not change sign, i.e. the sequence is monotone,
-  else NaN and ``f_R`` is the finest value with the last difference as its error);
+  else NaN and ``f_R`` is the finest value with the last difference as its error); the
+  extrapolation takes ``min(p, MAX_ORDER)`` (2, the formal order: a larger observed one
+  comes from a pre-asymptotic coarsest level), the reported order is the observed one;
 * two presets: the order cannot be observed; first order is assumed (``p = 1``: SPH at a
   fixed h/dp is no better than first order at free surfaces and walls, so this is the
   conservative choice), giving ``f_R = f2 + (f2 - f1) / (r - 1)``; with ``r = 2`` the error
@@ -49,6 +51,12 @@ BED_ONLY = ("G_d", "Gamma", "reach_ratio", "bed_momentum_fraction_mean",
 # edge about t = 2 s, where a relative error means nothing)
 FRONT_TIMES = (2.0, 4.0, 8.0, 10.0)
 ASSUMED_ORDER = 1.0
+# the order the extrapolation uses at most: the kernel interpolation's formal order (SPH
+# at fixed h/dp is no better; walls and free surfaces make it less). A larger observed
+# order means the coarsest level is pre-asymptotic (its difference to the next is
+# "too" large), and extrapolating with it would claim an error far below the last
+# difference; capped, as Roache's GCI practice does, the estimate stays conservative
+MAX_ORDER = 2.0
 
 
 def front_travel(ds: xr.Dataset, t: float) -> np.ndarray:
@@ -144,7 +152,8 @@ def richardson(f: np.ndarray, dp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(invalid="ignore", divide="ignore"):
         monotone = (d1 * d2 > 0) & (np.abs(d2) < np.abs(d1))
         p = np.where(monotone, np.log(np.abs(d1) / np.abs(d2)) / math.log(r[0]), np.nan)
-        fr = np.where(monotone, f[..., -1] + d2 / (r[0] ** p - 1.0), f[..., -1])
+        pe = np.minimum(p, MAX_ORDER)
+        fr = np.where(monotone, f[..., -1] + d2 / (r[0] ** pe - 1.0), f[..., -1])
     # no monotone convergence: the finest value, its error at least the last difference
     exact = d2 == 0
     fr = np.where(exact, f[..., -1], fr)

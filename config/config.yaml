@@ -4,7 +4,7 @@
 
 # which runs: a table with one row per run (run_id, h_b_mm, tau_y_b; optional resolution)
 plan: config/plans/quickstart.tsv
-# resolution preset: config/presets/<resolution>.yaml (smoke, coarse, medium, fine, paper)
+# resolution preset: config/presets/<resolution>.yaml (smoke, xcoarse, coarse, medium, fine, paper)
 # of every row without its own; auto: per row, the coarsest of auto_presets that puts at
 # least 3 particles across its bed, with a dam break, a gate and a control per preset used
 resolution: coarse
@@ -16,8 +16,9 @@ calibration: config/calibration.tsv
 # target (python -m analysis convergence --errors); the run table quotes it
 discretisation_errors: config/discretisation_errors.tsv
 # the convergence target (snakemake convergence; README "Convergence"): its plan at each
-# preset, each with its own dam break and calibrated gate
-convergence: {plan: config/plans/convergence.tsv, presets: [coarse, medium]}
+# preset, each with its own dam break and calibrated gate; three presets halving dp (8, 4,
+# 2 mm) give an observed order (add fine, 1 mm, where its cost is allowed)
+convergence: {plan: config/plans/convergence.tsv, presets: [xcoarse, coarse, medium]}
 
 # surge material (phase 0) and bed material (phase 1; its tau_y comes from the plan)
 surge: {name: surge, rho0: 1000.0, tau_y: 58.0, k: 35.0, n: 0.33, mu_reg: 10000.0}

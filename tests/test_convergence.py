@@ -21,6 +21,17 @@ def test_richardson_recovers_order_and_limit_of_a_power_law():
         assert order == pytest.approx(p, rel=1e-12) and fr == pytest.approx(2.0, rel=1e-12)
 
 
+def test_an_order_above_the_formal_one_is_reported_but_not_extrapolated_with():
+    # f = 2 + 3 dp^4: the observed order 4 is reported, the limit is extrapolated at the
+    # formal order 2 (analysis.convergence.MAX_ORDER), so the error estimate at the finest
+    # level is the last difference / 3, not / 15
+    dp = np.array([4.0, 2.0, 1.0])
+    f = 2.0 + 3.0 * dp ** 4
+    fr, order = richardson(f, dp)
+    assert order == pytest.approx(4.0, rel=1e-12)
+    assert fr == pytest.approx(f[2] + (f[2] - f[1]) / 3.0, rel=1e-12)
+
+
 def test_two_presets_assume_first_order():
     dp = np.array([4.0, 2.0])
     fr, order = richardson(2.0 + 3.0 * dp, dp)

@@ -314,13 +314,15 @@ def test_auto_refuses_a_bed_no_preset_resolves(tmp_path):
 
 def test_convergence_target_runs_its_plan_at_each_preset(tmp_path):
     from analysis.figures.convergence import FIGURE_QUANTITIES
+    # the default presets: xcoarse, coarse, medium (dp 8, 4, 2 mm: an observed order)
     r = snakemake(tmp_path, "-n", "--cores", "2", "convergence",
-                  extra_config={"calibration": _table(tmp_path)})
+                  extra_config={"calibration": _table(tmp_path, ("xcoarse", "coarse",
+                                                                 "medium"))})
     assert r.returncode == 0, r.stderr + r.stdout
     counts = jobs(r.stdout)
-    assert counts["dambreak"] == 2 and counts["downstream"] == 6
-    assert counts["convergence_campaign"] == 2 and counts["convergence_dataset"] == 1
+    assert counts["dambreak"] == 3 and counts["downstream"] == 9
+    assert counts["convergence_campaign"] == 3 and counts["convergence_dataset"] == 1
     assert counts["convergence_figure"] == len(FIGURE_QUANTITIES)
     assert _folders(r.stdout, "downstream") == sorted(
-        f"results/{p}/runs/{i}" for p in ("coarse", "medium")
+        f"results/{p}/runs/{i}" for p in ("xcoarse", "coarse", "medium")
         for i in ("control", "hb30_tau098", "hb12_tau058"))

@@ -9,10 +9,10 @@ additionalProperties: false
 required: [plan, resolution, surge, bed, gravity, dambreak, downstream]
 properties:
   plan: {type: string, description: "plan table (TSV; path relative to the repository): run_id, h_b_mm, tau_y_b and optionally resolution (a preset or auto, per row)"}
-  resolution: {enum: [smoke, coarse, medium, fine, paper, auto], description: "resolution preset, config/presets/<resolution>.yaml, of the rows without their own; auto: per row, the coarsest of auto_presets with at least 3 particles across its bed (the control at every preset used)"}
+  resolution: {enum: [smoke, xcoarse, coarse, medium, fine, paper, auto], description: "resolution preset, config/presets/<resolution>.yaml, of the rows without their own; auto: per row, the coarsest of auto_presets with at least 3 particles across its bed (the control at every preset used)"}
   auto_presets:
     type: array
-    items: {enum: [smoke, coarse, medium, fine, paper]}
+    items: {enum: [smoke, xcoarse, coarse, medium, fine, paper]}
     minItems: 1
     uniqueItems: true
     default: [coarse, medium, fine]
@@ -22,16 +22,16 @@ properties:
   convergence:
     type: object
     additionalProperties: false
-    default: {plan: config/plans/convergence.tsv, presets: [coarse, medium]}
+    default: {plan: config/plans/convergence.tsv, presets: [xcoarse, coarse, medium]}
     description: "the convergence target (snakemake convergence): its plan's runs at each preset, each with its own dam break and calibrated gate"
     properties:
       plan: {type: string, default: config/plans/convergence.tsv}
       presets:
         type: array
-        items: {enum: [smoke, coarse, medium, fine, paper]}
+        items: {enum: [smoke, xcoarse, coarse, medium, fine, paper]}
         minItems: 2
         uniqueItems: true
-        default: [coarse, medium]
+        default: [xcoarse, coarse, medium]
   surge:
     type: object
     additionalProperties: false
