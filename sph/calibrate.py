@@ -111,7 +111,9 @@ def gate_for_arrival(t: np.ndarray, travel: np.ndarray, t_target: float, x_targe
     d = float(np.interp(t_target, t, travel))
     k = min(max(int(np.searchsorted(t, t_target)), 1), len(t) - 1)
     speed = float((travel[k] - travel[k - 1]) / (t[k] - t[k - 1]))
-    return snap_to_lattice(x_target - d, dp), d, speed
+    # rounded to 1e-12 m: the gate as a user would type it (-1.128, not the lattice
+    # product -1.1280000000000001), which a restart's run file must repeat exactly
+    return round(snap_to_lattice(x_target - d, dp), 12), d, speed
 
 
 def _finished(folder: Path, config: dict) -> dict | None:

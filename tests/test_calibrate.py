@@ -63,6 +63,11 @@ def test_gate_from_a_known_front_path():
     assert np.isnan(crossing_time(t, 0.0 * t - 1.0, -0.083))
     with pytest.raises(CalibrationError, match="not the target time"):
         gate_for_arrival(t, 0.3 * t, 3.5, -0.083, 0.004)
+    # the gate as it is written down (a restart's run file must repeat it exactly):
+    # -282 x 0.004 is -1.1280000000000001 in floating point, the gate -1.128
+    assert -282 * 0.004 != -1.128
+    gate, _, _ = gate_for_arrival(t, 1.045 / 2.0 * t, 2.0, -0.083, 0.004)
+    assert gate == -1.128
 
 
 def _dambreak(tmp_path, x_gate):
