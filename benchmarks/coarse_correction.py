@@ -174,7 +174,7 @@ def main() -> None:
     finally:
         implicit.AMGPreconditioner._flatten = flatten
     tu, tw, ou, ow = (np.zeros(pa.n) for _ in range(4))
-    lu = pc.lu
+    chol = pc.chol
 
     def solver_pc(r):
         tu[fluid], tw[fluid] = r[0::2], r[1::2]
@@ -187,11 +187,11 @@ def main() -> None:
           f"{pcg(solver_pc)} iterations")
 
     def today(r):                      # the scalar V-cycle alone
-        pc.lu = None
+        pc.chol = None
         try:
             return solver_pc(r)
         finally:
-            pc.lu = lu
+            pc.chol = chol
 
     print(f"the scalar Morris V-cycle alone: {pcg(today)} iterations")
     # coarse spaces from today's first-level aggregates
