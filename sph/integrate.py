@@ -217,8 +217,9 @@ def shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, h, periodic, lx, div
                 ddx = sx[i]
                 ddz = sz[i]
             acc += vol[j] * f * (ddx * dx + ddz * dz)
-        # free-surface particles (kernel truncated, not shifted themselves) keep their
-        # density, as their shift does: the same switch (and, with ramp, the same ramp)
+        # free-surface particles (kernel truncated) keep their density: the shift's
+        # switch (and, with ramp, its ramp); under delta-plus a surface particle moves
+        # only by a close pair's inward part, its density left as the lattice's
         if ramp:
             out[i] = rho[i] * acc * min(max((divr[i] - tfs) / (2.0 - tfs), 0.0), 1.0)
         else:

@@ -13,20 +13,31 @@ fluid), the shift is switched off below the threshold ``TFS`` (1.5) and scaled b
 Marrone & Zhang (2017), CMAME 315, 25-49, keeping the magnitude ``A h |v_i| dt`` (a
 particle at rest is not shifted, so a plug and a resting bed stay put):
 
-* the sum is weighted against close pairs, ``sum_j V_j [1 + R (W_ij / W(dp))^4]
-  grad W_ij`` (their ``R`` = 0.2, ``n`` = 4, the tensile-instability control of Monaghan
-  2000 applied to the shift): the Wendland gradient vanishes as ``r -> 0``, so plain
-  ``grad C`` hardly separates a pair that has come closer than about 0.5 dp; the weight
-  makes such a pair's share 3-5 times its lattice share;
-* near the free surface the component along the surface normal ``n = -grad C / |grad
-  C|`` is removed in proportion to ``1 - f`` (Sun et al.'s projection ``(I - n n)``, ramped
-  by the same switch) instead of the whole shift being scaled by ``f``: particles keep
-  re-ordering along the surface, so surface pairs separate too.
+* the sum is weighted against close pairs, ``sum_j V_j [1 + R max((W_ij/W(dp))^4 -
+  (W(r_c)/W(dp))^4, 0)] grad W_ij`` (their ``R`` = 0.2, ``n`` = 4, the tensile-instability
+  control of Monaghan 2000 applied to the shift), counted only for pairs closer than
+  ``r_c`` = ``CLOSE_PAIR`` dp = 0.7 dp: the Wendland gradient vanishes as ``r -> 0``, so
+  plain ``grad C`` hardly separates a pair that has come closer than about 0.5 dp; the
+  weight makes such a pair's share 3-4 times its lattice share;
+* near the free surface the lattice part (``grad C``) loses ``1 - f`` of its component
+  along the surface normal ``n = -grad C / |grad C|`` (Sun et al.'s projection ``(I - n
+  n)``, ramped by the same switch), which is all of it: it is ``lind``'s shift; the
+  close-pair part acts everywhere, the surface included, less ``1 - f`` of its outward
+  component: of a pair stacked across the surface the lower particle moves inwards.
 
-Measured (README 'Tensile clumping'): on the sensitivity scene the closest pair stays at
-0.50-0.63 dp with none below 0.5 dp, where ``lind`` reaches 0.03-0.05 dp with 7-11 % of
-the particles clumped. Sun et al.'s vicinity rule (the whole normal part removed within
-2h of a surface particle) and the weight without the tangential treatment clumped more.
+Why these choices (README 'Tensile clumping', measured 2026-12-18 on the sensitivity
+scene): ramping the close-pair part with the normal (the scheme's first form) left a
+surface particle and the one 0.4 dp below it at the draining reservoir's back wall
+(dp 8 mm); letting it act outwards as well pushed the front on (0.152 against 0.078 m at
+0.4 s). Weighting every pair inside the lattice spacing (``r_c`` = dp, and the first
+form's ``1 + R (W/W(dp))^4`` on every pair) acts on the bulk of a flowing lattice, whose
+median nearest-neighbour distance is 0.92 dp: it kept 31-32 % of the material behind the
+gate at 0.8 s against 24-25 % under ``lind`` and without shifting, at dp 4 and 2 mm
+alike (a converged, different answer). With ``r_c`` = 0.6-0.8 dp the flow is
+``lind``'s (24 %, the front within 4 mm) and the closest pair 0.59-0.72 dp (0.5 dp:
+3 % clumped); 0.7 dp keeps 0.66 dp at dp 8 and 4 mm. Sun et al.'s vicinity rule (the
+whole normal part removed within 2h of a surface particle) and the weight without the
+tangential treatment clumped more.
 
 With ``consistent`` (off by default) the shift is also counted in the continuity
 equation, ``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (one more
@@ -34,46 +45,76 @@ neighbour pass per step, `sph.integrate.shift_density`), ramped by the same free
 switch, so the density follows the particles it moves. Without it particles pushed
 towards a free surface keep their density and a flowing layer swells under ``lind``: the
 HB film of the tests rises 0.086 dp and its surface speed 2.7 % between 1.2 and 2.4 s;
-with it the surface stays within 0.009 dp and the speed within 0.07 %. Its cost is the
+with it the surface stays within 0.02 dp and the speed within 0.5 %. Its cost is the
 density noise it adds: in a dam break the density-rate bound of eq. A.1 takes over
 (1.6-2.8x more steps), which is why it is off by default. Under ``delta-plus`` the density
-change follows the shift's own switch (all of it where ``div r >= TFS``, none below, as
-the shift has no ramp there); ``delta-plus`` alone swells the film as ``lind`` does
-(+0.25 dp dual), with ``consistent`` it stays within 0.007 dp.
+change is counted in full where ``div r >= TFS`` and not at the surface (a surface
+particle's close-pair move is left out of its density, as its kernel is truncated).
+Measured as the trend over 1.2-2.4 s of 25 samples (2026-12-18): ``delta-plus`` with
+``consistent`` keeps the film within 0.0071 dp (acoustic) and 0.0015 dp (dual); alone it
+swells it, +0.21 dp (acoustic) and +0.11 dp (dual), more than ``lind`` (+0.08, +0.07).
 """
 from ._jit import formula
 from .kernels import wendland_w
 
+# the close-pair weight acts on pairs closer than this many dp (module docstring)
+CLOSE_PAIR = 0.7
+
 
 @formula
 def tensile_weight(r, h, dp, big_r):
-    """``1 + R (W(r) / W(dp))^4``, the delta-plus weight of a pair at distance ``r``."""
-    q = wendland_w(r, h) / wendland_w(dp, h)
+    """``1 + R max((W(r)/W(dp))^4 - (W(r_c)/W(dp))^4, 0)`` with ``r_c = CLOSE_PAIR dp``,
+    the delta-plus weight of a pair at distance ``r``: 1 beyond ``r_c``, growing steeply
+    inside it."""
+    w0 = wendland_w(dp, h)
+    q = wendland_w(r, h) / w0
+    qc = wendland_w(CLOSE_PAIR * dp, h) / w0
     q2 = q * q
-    return 1.0 + big_r * q2 * q2
+    qc2 = qc * qc
+    return 1.0 + big_r * max(q2 * q2 - qc2 * qc2, 0.0)
 
 
 @formula
 def shift_displacement(gcx, gcz, gtx, gtz, divr, speed, dt, h, dp, coef, tfs, clamp,
                        tangential):
-    """Shift ``(sx, sz)`` [m] of one particle along ``(gtx, gtz)`` (``grad C`` itself, or
-    its tensile-weighted form); zero at the free surface (``div r < tfs``); near it scaled
-    by ``f = (div r - tfs)/(2 - tfs)`` (``lind``) or, with ``tangential``, stripped of
-    ``1 - f`` of its part along the normal of ``grad C = (gcx, gcz)``."""
-    if divr < tfs:
-        return 0.0, 0.0
-    f = min((divr - tfs) / (2.0 - tfs), 1.0)
+    """Shift ``(sx, sz)`` [m] of one particle, ``A h |v| dt`` times a direction.
+
+    ``lind`` (``tangential`` false): along ``(gtx, gtz)`` (``grad C`` itself), zero at the
+    free surface (``div r < tfs``), near it scaled by ``f = (div r - tfs)/(2 - tfs)``.
+    ``delta-plus`` (``tangential``): ``(gtx, gtz)`` is the tensile-weighted sum, split
+    into its lattice part ``grad C = (gcx, gcz)`` and its close-pair part ``gt - gc``.
+    The lattice part is zero at the free surface and near it stripped of ``1 - f`` of
+    its component along the normal of ``grad C``; the close-pair part acts everywhere,
+    the surface included, less ``1 - f`` of its outward component (along ``-grad C``):
+    a close pair at the surface separates by its lower particle moving inwards, and no
+    particle is pushed out through the surface."""
     a = coef * h * speed * dt
     if tangential:
-        sx = a * gtx
-        sz = a * gtz
         g2 = gcx * gcx + gcz * gcz
+        f = 0.0 if divr < tfs else min((divr - tfs) / (2.0 - tfs), 1.0)
+        sx = 0.0
+        sz = 0.0
+        if divr >= tfs:
+            sx = a * gcx
+            sz = a * gcz
+            if g2 > 0.0 and f < 1.0:
+                sn = (1.0 - f) * (sx * gcx + sz * gcz) / g2
+                sx -= sn * gcx
+                sz -= sn * gcz
+        rx = a * (gtx - gcx)
+        rz = a * (gtz - gcz)
         if g2 > 0.0 and f < 1.0:
-            sn = (1.0 - f) * (sx * gcx + sz * gcz) / g2
-            sx -= sn * gcx
-            sz -= sn * gcz
+            out = -(rx * gcx + rz * gcz)       # times |grad C|: the outward component
+            if out > 0.0:
+                c = (1.0 - f) * out / g2
+                rx += c * gcx
+                rz += c * gcz
+        sx += rx
+        sz += rz
+    elif divr < tfs:
+        return 0.0, 0.0
     else:
-        a *= f
+        a *= min((divr - tfs) / (2.0 - tfs), 1.0)
         sx = a * gtx
         sz = a * gtz
     lim = clamp * dp

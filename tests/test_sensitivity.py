@@ -241,7 +241,7 @@ def test_plan_rows_become_valid_run_files():
         rows = pd.read_csv(REPO / "config/plans" / plan, sep="\t", comment="#")
         assert list(rows.columns) == list(PLAN_COLUMNS)
         assert set(rows["viscosity"]) <= {"implicit", "explicit"}
-        assert set(rows["shifting"]) <= {"on", "off"}
+        assert set(rows["shifting"]) <= {"on", "off", "delta-plus"}
         assert set(rows["time_stepping"]) <= {"acoustic", "dual"}
         for r in rows.itertuples():
             cfg = _run_file(r, base=base)
@@ -259,7 +259,7 @@ def _run_file(r, base=BASE, **time):
                            density_diffusion=float(r.density_diffusion),
                            time_stepping=r.time_stepping)
     cfg["numerics"]["shifting"] = {"enabled": r.shifting != "off"}
-    if r.shifting == "delta-plus":     # the tests' third value (the plans': on, off)
+    if r.shifting == "delta-plus":     # as sensitivity.smk reads the plans
         cfg["numerics"]["shifting"]["scheme"] = "delta-plus"
     if "wall_pressure" in r:           # the tests' wall pin (the plans keep the default)
         cfg["numerics"]["wall_pressure"] = r.wall_pressure
@@ -321,11 +321,12 @@ def test_tensile_pairing_with_and_without_shifting(tmp_path):
     # failure mode: tensile pairing (validation.md section 6.1: a pair closer than 0.5 dp).
     # Measured 2026-12-18 in the campaign's scene at dp = 8 mm over 0.4 s (acoustic, walls
     # `clipped`): with (lind) shifting the closest pair reaches 0.18 dp (20 pairs below
-    # 0.5 dp at 0.4 s, at negative pressure), without it 0.38 dp, with delta-plus 0.41 dp
-    # (two particles at the draining reservoir's back wall, at -90 Pa): all flagged. (With
-    # the walls' pull, before 2026-12-18: 0.053, 0.32 and 0.50 dp.) The collapse at the
-    # gate does it: the same material at rest in a tank keeps its lattice (1.0 dp). The
-    # bounds leave about 10 % to a change of round-off.
+    # 0.5 dp at 0.4 s, at negative pressure), without it 0.38 dp: both flagged; with
+    # delta-plus 0.66 dp (frames every 0.01 s; its close-pair weight on pairs closer than
+    # 0.7 dp, sph/shifting.py; its first form, 0.40 dp, left a surface pair at the
+    # draining reservoir's back wall). The collapse at the gate does it: the same
+    # material at rest in a tank keeps its lattice (1.0 dp). The bounds leave about 10 %
+    # to a change of round-off.
     on = _flume(tmp_path, "on", 0.4, shifting="on")
     assert on["status"] == "completed" and _min_pair(tmp_path / "on", 0.008) < 0.22
     off = _flume(tmp_path, "off", 0.4, shifting="off")
@@ -333,7 +334,7 @@ def test_tensile_pairing_with_and_without_shifting(tmp_path):
     assert 0.3 < _min_pair(tmp_path / "off", 0.008) < TENSILE_DP
     dplus = _flume(tmp_path, "dplus", 0.4, shifting="delta-plus")
     assert dplus["status"] == "completed"
-    assert 0.37 < _min_pair(tmp_path / "dplus", 0.008) < TENSILE_DP
+    assert _min_pair(tmp_path / "dplus", 0.008) > 0.6
     from sph.config import validate
     from sph.simulation import run_simulation
     tank = validate({"scene": {"type": "still_tank", "width": 0.2, "depth": 0.1},
@@ -343,6 +344,29 @@ def test_tensile_pairing_with_and_without_shifting(tmp_path):
     assert run_simulation(tank, tmp_path / "tank", progress="none",
                           threads=1)["status"] == "completed"
     assert _min_pair(tmp_path / "tank", 0.008) > 0.9
+
+
+def _behind_gate_and_front(run_dir):
+    with xr.open_dataset(run_dir / "frames.nc") as fr:
+        x = fr.x.values[-1]
+        ok = np.isfinite(x)
+        return float(np.mean(x[ok] < BASE["scene"]["x_gate"])), float(x[ok].max())
+
+
+def test_delta_plus_shifting_keeps_the_flow_of_lind(tmp_path):
+    # The clean scheme must not change the answer (README 'Tensile clumping'). Measured
+    # 2026-12-18 in the campaign's scene at dp = 8 mm, 0.8 s (acoustic): the material left
+    # behind the gate 22.1 % under lind, 22.6 % under delta-plus; fronts 0.132 and
+    # 0.125 m. Weighting every pair inside the lattice spacing (the first form) kept
+    # 27.7 % behind, front 0.102 m, the same offset at dp 4 and 2 mm. Bounds: 2 points of
+    # material (the first form's offset is 5.6), 15 mm of front (its offset 30 mm).
+    lind = _flume(tmp_path, "lind", 0.8, shifting="on")
+    dplus = _flume(tmp_path, "dplus", 0.8, shifting="delta-plus")
+    assert lind["status"] == dplus["status"] == "completed"
+    behind_l, front_l = _behind_gate_and_front(tmp_path / "lind")
+    behind_d, front_d = _behind_gate_and_front(tmp_path / "dplus")
+    assert abs(behind_d - behind_l) < 0.02
+    assert abs(front_d - front_l) < 0.015
 
 
 # Explicit viscosity above its bound being caught by a guard while implicit at the same

@@ -168,63 +168,76 @@ def test_film_40_layers(scheme):
     check_film_plug_thickness(st, dp, 0.05)
 
 
+F_SAMPLES = 25    # surface samples over the window, every 0.05 s
+
+
 def _film_surface_window(consistent: bool, scheme: str = "acoustic",
                          shifting_scheme: str = "lind"):
+    """The free surface's secular change between ``F_T_END`` and ``2 F_T_END``: the
+    least-squares line through ``F_SAMPLES`` samples of its height [dp] and of its speed
+    (relative), times the window. A two-point difference is not enough: the height of
+    the top row jumps by up to 0.015 dp between samples 0.3 s apart as particles trade
+    places in it (sample scatter about the line 0.002-0.005 dp), so a difference of two
+    samples can pass or fail a 0.01 dp bound by chance."""
     st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True,
                         consistent=consistent, time_stepping=scheme,
                         shifting_scheme=shifting_scheme)
     run_to(st, F_T_END)
-    z0, u0 = surface_height(st, dp), surface_speed(st)
-    run_to(st, 2.0 * F_T_END)
-    dz, u1 = surface_height(st, dp) - z0, surface_speed(st)
-    print(f"shifting {shifting_scheme} (consistent={consistent}): free-surface height change "
-          f"{dz / dp:+.4f} dp, surface speed {u0:.5f} -> {u1:.5f} m/s between "
-          f"t = {F_T_END} and {2 * F_T_END} s")
-    return dz / dp, u0, u1
+    ts = np.linspace(F_T_END, 2.0 * F_T_END, F_SAMPLES)
+    zs, us = [], []
+    for t in ts:
+        run_to(st, t)
+        zs.append(surface_height(st, dp) / dp)
+        us.append(surface_speed(st))
+    dz = np.polyfit(ts, zs, 1)[0] * F_T_END
+    du = np.polyfit(ts, us, 1)[0] * F_T_END / float(np.mean(us))
+    print(f"shifting {shifting_scheme} (consistent={consistent}, {scheme}): free-surface "
+          f"height trend {dz:+.4f} dp, surface speed trend {100 * du:+.2f} % between "
+          f"t = {F_T_END} and {2 * F_T_END} s (mean speed {np.mean(us):.5f} m/s)")
+    return dz, du, us[-1]
 
 
 def test_film_free_surface_steady_with_consistent_shifting(scheme):
     # Section 6.2: "no secular change of free-surface height". Plain shifting moves
     # particles towards the surface without their density following and the film swells
-    # (next test); with the shift counted in the continuity equation
-    # (numerics.shifting.consistent) the layer compacts slightly while the lattice
-    # disorders during spin-up, then stays put: measured -0.009 dp and +0.07 % surface
-    # speed between 1.2 and 2.4 s. Tolerances: 0.02 dp of height (0.2 % of u_s,
-    # u_s ~ h_0^4) and 0.5 % of surface speed over that window, and the speed within 5 %
-    # of the capped solution as in the shifting-free test.
-    dz, u0, u1 = _film_surface_window(consistent=True, scheme=scheme)
+    # (the xfail below); with the shift counted in the continuity equation
+    # (numerics.shifting.consistent) the layer compacts slightly: measured 2026-12-18,
+    # trend over 1.2-2.4 s -0.009 dp and -0.00 % (acoustic), -0.013 dp and +0.15 %
+    # (dual). Tolerances: 0.02 dp of height (0.4 % of u_s, u_s ~ h_0^4) and 0.5 % of
+    # surface speed over that window, and the speed within 5 % of the capped solution as
+    # in the shifting-free test.
+    dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme)
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.02
-    assert abs(u1 / u0 - 1.0) < 0.005
+    assert abs(du) < 0.005
     assert abs(u1 / exact_us - 1.0) < 0.05
 
 
 def test_film_free_surface_steady_with_consistent_delta_plus_shifting(scheme):
     # The clumping-free scheme (sph/shifting.py, README 'Tensile clumping') with the shift
-    # counted in the continuity equation, on its step switch (no ramp: the shift has
-    # none): measured 2026-12-17 between 1.2 and 2.4 s, +0.0068 dp and +0.58 % surface
-    # speed (acoustic), -0.0001 dp and -0.35 % (dual). Tolerances: the issue's 0.01 dp of
-    # height; 1 % of surface speed (the lind-consistent test's 0.5 % is not met under the
-    # acoustic scheme: the drift is not the height's, 0.01 dp is 0.2 % of u_s ~ h^4, and
-    # 1 % still fails the plain schemes' +2.7 % and +5.6 %); 5 % of the capped exact
-    # speed as above.
-    dz, u0, u1 = _film_surface_window(consistent=True, scheme=scheme,
+    # counted in the continuity equation. Measured 2026-12-18, trend over 1.2-2.4 s:
+    # acoustic +0.0071 dp and -0.17 % surface speed, dual +0.0015 dp and -0.54 % (its
+    # first form, which weighted every pair, -0.006 and -0.017 dp; lind -0.009 and -0.013
+    # dp). Tolerances: the issue's 0.01 dp of height; 1 % of surface speed (0.01 dp is
+    # 0.2 % of u_s ~ h^4, and 1 % still fails the plain schemes' +2.5 to +4.8 %); 5 % of
+    # the capped exact speed as above.
+    dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
                                       shifting_scheme="delta-plus")
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.01
-    assert abs(u1 / u0 - 1.0) < 0.01
+    assert abs(du) < 0.01
     assert abs(u1 / exact_us - 1.0) < 0.05
 
 
 @pytest.mark.xfail(strict=True, reason="known defect of the default (plain) shifting: a "
-                   "flowing free-surface layer swells, +0.086 dp and +2.7 % surface speed "
-                   "between 1.2 and 2.4 s; numerics.shifting.consistent fixes it but "
-                   "costs 1.6-2.8x more steps in a dam break (density-rate bound), so it "
-                   "is off by default")
+                   "flowing free-surface layer swells, +0.078 dp and +3.5 % surface speed "
+                   "(acoustic; dual +0.068 dp, +2.5 %) over 1.2-2.4 s; "
+                   "numerics.shifting.consistent fixes it but costs 1.6-2.8x more steps "
+                   "in a dam break (density-rate bound), so it is off by default")
 def test_film_free_surface_steady_with_default_shifting(scheme):
-    dz, u0, u1 = _film_surface_window(consistent=False, scheme=scheme)
+    dz, du, _ = _film_surface_window(consistent=False, scheme=scheme)
     assert abs(dz) < 0.02
-    assert abs(u1 / u0 - 1.0) < 0.005
+    assert abs(du) < 0.005
 
 
 # --------------------------------------------------------------------------------------
