@@ -175,3 +175,18 @@ def test_make_writes_every_catalogued_figure(camp, tmp_path):
         head = out.read_bytes()[:6]
         assert head[:4] == b"\x89PNG" if spec.ext == "png" else head[:3] == b"GIF", spec.name
     assert not list(tmp_path.glob(".*"))
+
+
+def test_sensitivity_labels_name_the_shifting_scheme():
+    from analysis.figures.sensitivity import label
+
+    ds = xr.Dataset({
+        "dp": ("run", [0.004] * 3), "c0": ("run", [10.0] * 3),
+        "h_over_dp": ("run", [1.3] * 3), "cfl": ("run", [0.2] * 3),
+        "viscosity": ("run", np.array(["implicit"] * 3, dtype=object)),
+        "shifting": ("run", np.array(["on", "off", "delta-plus"], dtype=object)),
+        "density_diffusion": ("run", [0.1] * 3),
+        "time_stepping": ("run", np.array(["acoustic"] * 3, dtype=object)),
+    })
+    assert [label(ds, i) for i in range(3)] == ["dp4 c10", "dp4 c10 noshift",
+                                                "dp4 c10 delta+"]

@@ -41,8 +41,10 @@ def label(ds: xr.Dataset, i: int) -> str:
         parts.append(f"cfl{float(g('cfl')):g}")
     if str(g("viscosity")) != "implicit":
         parts.append(str(g("viscosity"))[:2])
-    if str(g("shifting")) != "on":
+    if str(g("shifting")) == "off":
         parts.append("noshift")
+    elif str(g("shifting")) == "delta-plus":
+        parts.append("delta+")
     if float(g("density_diffusion")) != 0.1:
         parts.append(f"dd{float(g('density_diffusion')):g}")
     if "time_stepping" in ds and str(g("time_stepping")) == "dual":
@@ -59,8 +61,9 @@ def _film_label(ds: xr.Dataset, i: int) -> str:
     sub = xr.Dataset({k.removeprefix("film_"): ("run", ds[k].values)
                       for k in ds.data_vars if ds[k].dims == ("film_run",)})
     lab = label(sub, i)
-    shift = "shift" if str(ds["film_shifting"].values[i]) == "on" else ""
-    return " ".join(p for p in lab.split() if p != "noshift") + (f" {shift}" if shift else "")
+    shift = {"on": "shift", "delta-plus": "delta+"}.get(str(ds["film_shifting"].values[i]), "")
+    return " ".join(p for p in lab.split() if p not in ("noshift", "delta+")) + (
+        f" {shift}" if shift else "")
 
 
 def _film_panel(ax, ds: xr.Dataset) -> None:

@@ -17,6 +17,8 @@ if SENS_PLAN["run_id"].duplicated().any():
     raise ValueError(f"sensitivity plan {SENS_PLAN_FILE}: duplicate run_id")
 SENS_PLAN = SENS_PLAN.set_index("run_id", drop=False)
 SENS_FIGURES = ("sensitivity_cost_error", "sensitivity_stability_map")
+# a plan row's shifting: on (the default scheme, lind), delta-plus, off
+SHIFTING_VALUES = ("on", "delta-plus", "off")
 # the exact-solution group: the steady capped-HB film (config/sensitivity/film.yaml)
 SENS_FILM_PLAN_FILE = config.get("sensitivity_film_plan", "config/plans/sensitivity_film.tsv")
 SENS_FILM_BASE = yaml.safe_load(repo_path("config/sensitivity/film.yaml").read_text())
@@ -44,7 +46,13 @@ def _row_run(base, row, name):
                cfl=float(row["cfl"]), viscosity=str(row["viscosity"]),
                density_diffusion=float(row["density_diffusion"]),
                time_stepping=str(row["time_stepping"]))
-    num["shifting"] = {**num.get("shifting", {}), "enabled": str(row["shifting"]) == "on"}
+    shift = str(row["shifting"])
+    if shift not in SHIFTING_VALUES:
+        raise ValueError(f"sensitivity plan row {name}: shifting {shift!r}; allowed: "
+                         f"{', '.join(SHIFTING_VALUES)}")
+    num["shifting"] = {**num.get("shifting", {}), "enabled": shift != "off"}
+    if shift == "delta-plus":
+        num["shifting"]["scheme"] = "delta-plus"
     run["phases"][0]["mu_reg"] = float(row["mu_reg"])
     run.update(backend_key())
     return run
