@@ -44,7 +44,7 @@ equation, ``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (one more
 neighbour pass per step, `sph.integrate.shift_density`), ramped by the same free-surface
 switch, so the density follows the particles it moves. Without it particles pushed
 towards a free surface keep their density and a flowing layer swells under ``lind``: the
-HB film of the tests rises 0.086 dp and its surface speed 2.7 % between 1.2 and 2.4 s;
+HB film of the tests rises 0.078 dp and its surface speed 3.5 % between 1.2 and 2.4 s;
 with it the surface stays within 0.02 dp and the speed within 0.5 %. Its cost is the
 density noise it adds: in a dam break the density-rate bound of eq. A.1 takes over
 (1.6-2.8x more steps), which is why it is off by default. Under ``delta-plus`` the density
