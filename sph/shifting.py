@@ -53,6 +53,21 @@ particle's close-pair move is left out of its density, as its kernel is truncate
 Measured as the trend over 1.2-2.4 s of 25 samples (2026-12-18): ``delta-plus`` with
 ``consistent`` keeps the film within 0.0071 dp (acoustic) and 0.0015 dp (dual); alone it
 swells it, +0.21 dp (acoustic) and +0.11 dp (dual), more than ``lind`` (+0.08, +0.07).
+The swelling is secular and grows with resolution: +0.59 dp (``lind``) and +0.72 dp
+(``delta-plus``) in 6 s, the surface speed +23 and +28 %; between 1.2 and 2.4 s the
+surface rises 0.17 and 0.40 mm at 20 layers, 0.56 and 0.54 mm at 40 (shifting off:
+steady; ``delta-plus`` with ``consistent`` at 40 layers: -0.022 mm).
+
+Neither choice is right on both scenes (README 'Tensile clumping'). With ``consistent``
+the shift's density change, summed over the particles, is exactly ``2 rho sum_i V_i dr_i
+. grad C_i``, and a shift down the gradient makes that negative on any disordered lattice
+(tested): the density falls wherever the lattice is being ordered, the flow fills it by
+converging, and a flowing run changes: on the sensitivity scene (0.8 s, dual, CFL 0.2)
+26.4, 26.3 and 31.3 % of the material stays behind the gate at dp 8, 4 and 2 mm against
+22.6, 23.9 and 24.6 % without it (shifting off, acoustic: 25.2 % at 2 mm), the front
+30-35 mm short at each dp, in 4-5x the sub-steps. Without ``consistent`` the same
+ordering is volume the particles gain, which would account for the film's swelling
+(not shown).
 """
 from ._jit import formula
 from .kernels import wendland_w

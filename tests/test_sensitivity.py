@@ -261,6 +261,8 @@ def _run_file(r, base=BASE, **time):
     cfg["numerics"]["shifting"] = {"enabled": r.shifting != "off"}
     if r.shifting == "delta-plus":     # as sensitivity.smk reads the plans
         cfg["numerics"]["shifting"]["scheme"] = "delta-plus"
+    if "consistent" in r:              # the tests' consistent pin (not a plan column)
+        cfg["numerics"]["shifting"]["consistent"] = bool(r.consistent)
     if "wall_pressure" in r:           # the tests' wall pin (the plans keep the default)
         cfg["numerics"]["wall_pressure"] = r.wall_pressure
     cfg["phases"][0]["mu_reg"] = float(r.mu_reg)
@@ -367,6 +369,27 @@ def test_delta_plus_shifting_keeps_the_flow_of_lind(tmp_path):
     behind_d, front_d = _behind_gate_and_front(tmp_path / "dplus")
     assert abs(behind_d - behind_l) < 0.02
     assert abs(front_d - front_l) < 0.015
+
+
+@pytest.mark.xfail(strict=True, reason="known defect of numerics.shifting.consistent: the "
+                   "shift's density change rarefies on average (tests/test_shifting.py), "
+                   "the flow fills it by converging, and the surge is shorter: at dp 8 mm "
+                   "(dual) 26.4 % of the material behind the gate against 22.6 %, the "
+                   "front 35 mm short; at 4 and 2 mm 2.4 and 6.7 points, 30 and 32 mm")
+def test_consistent_shifting_keeps_the_flow(tmp_path):
+    # The density following the shift keeps the film's surface (test_validation_layer)
+    # but must not change a flowing run's answer either; the same bounds as the
+    # delta-plus test above. Measured 2026-12-18 (dual, dp 8 mm, 0.8 s): delta-plus
+    # 22.6 % behind, front 0.127 m, 4 128 sub-steps; with consistent 26.4 %, 0.092 m,
+    # 18 890 sub-steps (the density-rate bound).
+    plain = _flume(tmp_path, "plain", 0.8, shifting="delta-plus", time_stepping="dual")
+    cons = _flume(tmp_path, "consistent", 0.8, shifting="delta-plus", time_stepping="dual",
+                  consistent=True)
+    assert plain["status"] == cons["status"] == "completed"
+    behind_p, front_p = _behind_gate_and_front(tmp_path / "plain")
+    behind_c, front_c = _behind_gate_and_front(tmp_path / "consistent")
+    assert abs(behind_c - behind_p) < 0.02
+    assert abs(front_c - front_p) < 0.015
 
 
 # Explicit viscosity above its bound being caught by a guard while implicit at the same

@@ -77,3 +77,57 @@ def test_both_schemes_clamp_each_component():
     for tangential in (False, True):
         sx, sz = _shift(big, big, 2.0, tangential)
         assert (abs(sx), abs(sz)) == (lim, lim)
+
+
+def test_consistent_density_change_of_a_shift_down_grad_c_rarefies_on_average():
+    # Why `consistent` changes a flowing run's answer (sph/shifting.py, README 'Tensile
+    # clumping'): the shift's density change ``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j)
+    # . grad_i W_ij`` sums, over any set of particles, to exactly ``2 sum_i V_i rho dr_i .
+    # grad C_i`` (the pair terms in dr_j, summed over i, give each j's own
+    # ``dr_j . grad C_j``), and with the
+    # shift down the gradient, ``dr_i = a grad C_i`` with a < 0, that is ``2 a sum_i V_i
+    # rho |grad C_i|^2 < 0``: on any disordered lattice the shift's density change is a
+    # rarefaction, whatever the flow. Checked here on a jittered periodic strip with the
+    # kernel `sph.integrate.shift_density` itself (round-off only).
+    import numpy as np
+
+    from sph.integrate import shift_density
+    from sph.kernels import wendland_f
+    from sph.particles import KIND_FLUID
+
+    rng = np.random.default_rng(7)
+    nx, nz = 16, 12
+    lx = nx * DP
+    gx, gz = np.meshgrid((np.arange(nx) + 0.5) * DP, (np.arange(nz) + 0.5) * DP)
+    x = (gx.ravel() + rng.uniform(-0.2, 0.2, nx * nz) * DP) % lx
+    z = gz.ravel() + rng.uniform(-0.2, 0.2, nx * nz) * DP
+    n = x.size
+    rho = np.full(n, 1000.0)
+    vol = np.full(n, DP * DP)
+    kind = np.full(n, KIND_FLUID, dtype=np.int8)
+    dx = x[:, None] - x[None, :]
+    dx -= lx * np.round(dx / lx)                  # periodic along x
+    dz = z[:, None] - z[None, :]
+    r = np.hypot(dx, dz)
+    near = (r < 2.0 * H) & ~np.eye(n, dtype=bool)
+    f = np.where(near, np.vectorize(lambda q: wendland_f(q, H))(np.where(near, r, H)), 0.0)
+    gcx = (vol[None, :] * f * dx).sum(axis=1)     # grad C_i = sum_j V_j grad_i W_ij
+    gcz = (vol[None, :] * f * dz).sum(axis=1)
+    a = ARGS["coef"] * H * ARGS["speed"] * ARGS["dt"]
+    sx, sz = a * gcx, a * gcz
+    nn = near.sum(axis=1).astype(np.int32)
+    nbr = np.zeros((n, int(nn.max())), dtype=np.int32)
+    for i in range(n):
+        nbr[i, :nn[i]] = np.flatnonzero(near[i])
+    out = np.zeros(n)
+    divr = np.full(n, 2.0)                        # the whole strip counted as bulk
+    shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, H, True, lx, divr, 1.5, out,
+                  False)
+    total = float(np.sum(vol * out))
+    expected = 2.0 * 1000.0 * float(np.sum(vol * (sx * gcx + sz * gcz)))
+    assert total == pytest.approx(expected, rel=1e-9)
+    assert expected < 0.0
+    # not a surface effect or an edge effect of the strip: the interior rows alone lose
+    # density on average too
+    interior = (z > 3 * DP) & (z < (nz - 3) * DP)
+    assert float(np.mean(out[interior])) < 0.0

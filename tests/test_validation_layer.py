@@ -231,9 +231,11 @@ def test_film_free_surface_steady_with_consistent_delta_plus_shifting(scheme):
 
 @pytest.mark.xfail(strict=True, reason="known defect of the default (plain) shifting: a "
                    "flowing free-surface layer swells, +0.078 dp and +3.5 % surface speed "
-                   "(acoustic; dual +0.068 dp, +2.5 %) over 1.2-2.4 s; "
-                   "numerics.shifting.consistent fixes it but costs 1.6-2.8x more steps "
-                   "in a dam break (density-rate bound), so it is off by default")
+                   "(acoustic; dual +0.068 dp, +2.5 %) over 1.2-2.4 s, secularly (+0.59 dp "
+                   "in 6 s) and more at finer dp; numerics.shifting.consistent keeps the "
+                   "film but costs 1.6-5x more steps (density-rate bound) and changes a "
+                   "flowing run's answer (test_consistent_shifting_keeps_the_flow), so it "
+                   "is off by default")
 def test_film_free_surface_steady_with_default_shifting(scheme):
     dz, du, _ = _film_surface_window(consistent=False, scheme=scheme)
     assert abs(dz) < 0.02
