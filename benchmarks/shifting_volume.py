@@ -1,0 +1,171 @@
+"""What shifting does to the volume of a flowing layer, with and without the density
+following the shift (`numerics.shifting.consistent`).
+
+A research measurement (issue 17 item 1, README *Tensile clumping*), not part of the
+package. Two scenes:
+
+* ``film``: the steady Herschel-Bulkley film of the validation tests (24 deg, 40 mm,
+  `tests/test_validation_layer.py`), its free-surface height [dp] and surface speed
+  every 0.6 s, per shifting setting; a steady film keeps both (shifting off does);
+* ``flow``: the sensitivity campaign's scene (`config/sensitivity/base.yaml`: the dam
+  break over a slope, mu_reg 1e4 Pa s, c0 10 m/s) to 0.8 s, per dp and setting: the
+  share of the material still behind the gate, the front (the furthest particle), the
+  steps and sub-steps, and the closest pair at 0.8 s;
+* ``segment``: a preset's control segment (after its workflow run:
+  ``results/<preset>/runs/control``), restarted from the same dam-break state with each
+  setting in the segment only, reduced as the workflow does (`analysis.diagnostics`):
+  the incoming surge's depth h_s, its speed U_s, the interface stress and the reach.
+
+Usage (from the repository root; one thread, so never two at once)::
+
+    python benchmarks/shifting_volume.py film --layers 20 --t-end 6 \
+        --settings off lind delta-plus
+    python benchmarks/shifting_volume.py flow --dp 0.008 0.004 0.002 \
+        --time-stepping dual --settings delta-plus delta-plus+consistent
+    python benchmarks/shifting_volume.py segment --preset coarse \
+        --settings lind off delta-plus delta-plus+consistent
+
+A setting is ``off``, ``lind`` or ``delta-plus``, with ``+consistent`` for the density
+following the shift. Measured 2026-12-18 (README *Tensile clumping*): the film rises
++0.59 dp in 6 s under ``lind`` and +0.72 dp under ``delta-plus`` (surface speed +23 and
++28 %), steady with shifting off; between 1.2 and 2.4 s ``lind`` raises it 0.17 mm at 20
+layers and 0.56 mm at 40, ``delta-plus`` 0.40 and 0.54 mm, ``delta-plus+consistent``
+-0.022 mm at 40. On the flow (dual), ``delta-plus+consistent`` leaves 26.4,
+26.3 and 31.3 % of the material behind the gate at dp 8, 4 and 2 mm against
+``delta-plus``'s 22.6, 23.9 and 24.6 % (CFL 0.2). On the control segment (2 threads)
+shifting off gives U_s 11.7, 12.4 and 13.8 mm/s at ``xcoarse``, ``coarse`` and ``medium``
+against ``lind``'s 16.0, 19.1 and 19.9 mm/s (README *The flume*, *Convergence*).
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+import xarray as xr
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from analysis.sensitivity import pair_measures  # noqa: E402
+from sph.config import validate  # noqa: E402
+from sph.simulation import run_simulation  # noqa: E402
+
+
+def _setting(name: str) -> tuple[bool, str, bool]:
+    """``(enabled, scheme, consistent)`` of a setting name."""
+    scheme, _, extra = name.partition("+")
+    if scheme not in ("off", "lind", "delta-plus") or extra not in ("", "consistent"):
+        raise SystemExit(f"unknown setting {name!r}: off, lind or delta-plus, "
+                         "optionally +consistent")
+    return scheme != "off", scheme if scheme != "off" else "lind", extra == "consistent"
+
+
+def film(layers: int, t_end: float, settings: list[str], scheme: str) -> None:
+    import tests.test_validation_layer as tv
+
+    for name in settings:
+        enabled, shifting, consistent = _setting(name)
+        st, dp = tv.make_layer(tv.F_DEPTH, layers, tv.F_SLOPE, tv.F_MU_REG, tv.F_C0,
+                               shifting=enabled, consistent=consistent,
+                               time_stepping=scheme, shifting_scheme=shifting)
+        t0 = time.perf_counter()
+        rows = []
+        for t in np.arange(0.6, t_end + 1e-9, 0.6):
+            tv.run_to(st, t)
+            rows.append((t, tv.surface_height(st, dp) / dp, tv.surface_speed(st)))
+        print(f"film, {layers} layers, {name}, {scheme}: {st.steps} steps, "
+              f"{time.perf_counter() - t0:.0f} s")
+        for t, z, u in rows:
+            print(f"  t = {t:4.1f} s  surface {z:9.4f} dp  speed {u:.5f} m/s")
+
+
+def flow(dps: list[float], settings: list[str], scheme: str) -> None:
+    base = yaml.safe_load((REPO / "config/sensitivity/base.yaml").read_text())
+    for dp in dps:
+        for name in settings:
+            enabled, shifting, consistent = _setting(name)
+            cfg = copy.deepcopy(base)
+            cfg["numerics"].update(c0=10.0, dp=dp, h_over_dp=1.3, cfl=0.2,
+                                   viscosity="implicit", density_diffusion=0.1,
+                                   time_stepping=scheme)
+            cfg["numerics"]["shifting"] = {"enabled": enabled, "scheme": shifting,
+                                           "consistent": consistent}
+            cfg["phases"][0]["mu_reg"] = 1e4
+            cfg["time"].update(t_end=0.8, output_interval=0.1)
+            with tempfile.TemporaryDirectory() as tmp:
+                rec = run_simulation(validate(cfg), Path(tmp) / "run", progress="none",
+                                     threads=1)
+                with xr.open_dataset(Path(tmp) / "run" / "frames.nc") as fr:
+                    x, z = fr.x.values[-1], fr.z.values[-1]
+            ok = np.isfinite(x)
+            closest, _ = pair_measures(x, z, dp)
+            sub = sum(rec["dt_active_limit_counts"].values())
+            print(f"flow, dp {1e3 * dp:g} mm, {name}, {scheme}: {rec['status']}, "
+                  f"{100 * np.mean(x[ok] < cfg['scene']['x_gate']):.1f} % behind the gate, "
+                  f"front {x[ok].max():.3f} m, {rec['steps']} steps ({sub} sub-steps), "
+                  f"closest pair at 0.8 s {closest:.3f} dp")
+
+
+def segment(preset: str, settings: list[str], threads: int) -> None:
+    import json
+
+    from analysis.diagnostics import DiagnosticOptions, write_diagnostics
+
+    control = REPO / "results" / preset / "runs" / "control"
+    if not (control / "run.json").exists():
+        raise SystemExit(f"{control}/run.json: run the workflow's {preset} control first")
+    raw = yaml.safe_load((control / "run.yaml").read_text())
+    state = json.loads((control / "run.json").read_text())["restart_from"]
+    for name in settings:
+        enabled, shifting, consistent = _setting(name)
+        cfg = copy.deepcopy(raw)
+        cfg["name"] = f"{raw['name']}-{name}"
+        cfg["numerics"]["shifting"] = {"enabled": enabled, "scheme": shifting,
+                                       "consistent": consistent}
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "run"
+            t0 = time.perf_counter()
+            rec = run_simulation(validate(cfg), out, progress="none", threads=threads,
+                                 restart_from=state)
+            ds = write_diagnostics(out / "frames.nc", out / "diagnostics.nc",
+                                   DiagnosticOptions())
+            print(f"segment, {preset} control, {name}: {rec['status']}, "
+                  f"h_s {1e3 * float(ds.h_s):.2f} mm, U_s {1e3 * float(ds.U_s):.2f} mm/s, "
+                  f"|tau|_i {float(ds.tau_interface):.1f} Pa, reach {float(ds.reach):.4f} m,"
+                  f" {rec['steps']} steps, {time.perf_counter() - t0:.0f} s")
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="scene", required=True)
+    f = sub.add_parser("film", help="the HB film's surface height and speed over time")
+    f.add_argument("--layers", type=int, default=20)
+    f.add_argument("--t-end", type=float, default=6.0)
+    g = sub.add_parser("flow", help="the sensitivity scene at 0.8 s per dp")
+    g.add_argument("--dp", type=float, nargs="+", default=[0.008, 0.004])
+    c = sub.add_parser("segment", help="a preset's control segment per setting")
+    c.add_argument("--preset", default="coarse")
+    c.add_argument("--threads", type=int, default=2)
+    for q in (f, g, c):
+        q.add_argument("--settings", nargs="+", default=["off", "lind", "delta-plus"])
+    for q in (f, g):
+        q.add_argument("--time-stepping", default="acoustic", choices=["acoustic", "dual"])
+    a = p.parse_args()
+    numba.set_num_threads(1)
+    if a.scene == "film":
+        film(a.layers, a.t_end, a.settings, a.time_stepping)
+    elif a.scene == "flow":
+        flow(a.dp, a.settings, a.time_stepping)
+    else:
+        segment(a.preset, a.settings, a.threads)
+
+
+if __name__ == "__main__":
+    main()
