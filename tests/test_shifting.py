@@ -83,11 +83,10 @@ def test_consistent_density_change_of_a_shift_down_grad_c_rarefies_on_average():
     # Why `consistent` changes a flowing run's answer (sph/shifting.py, README 'Tensile
     # clumping'): the shift's density change ``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j)
     # . grad_i W_ij`` sums, over any set of particles, to exactly ``2 sum_i V_i rho dr_i .
-    # grad C_i`` (the pair terms in dr_j, summed over i, give each j's own
-    # ``dr_j . grad C_j``), and with the
-    # shift down the gradient, ``dr_i = a grad C_i`` with a < 0, that is ``2 a sum_i V_i
-    # rho |grad C_i|^2 < 0``: on any disordered lattice the shift's density change is a
-    # rarefaction, whatever the flow. Checked here on a jittered periodic strip with the
+    # grad C_i`` (the pair terms in dr_j, summed over i, give each j's own ``dr_j . grad
+    # C_j``), and with the shift down the gradient, ``dr_i = a grad C_i`` with a < 0,
+    # that is ``2 a sum_i V_i rho |grad C_i|^2 < 0``: on any disordered lattice the
+    # shift's density change is a rarefaction, whatever the flow. Checked here on a jittered periodic strip with the
     # kernel `sph.integrate.shift_density` itself (round-off only).
     import numpy as np
 
