@@ -86,8 +86,9 @@ def test_consistent_density_change_of_a_shift_down_grad_c_rarefies_on_average():
     # grad C_i`` (the pair terms in dr_j, summed over i, give each j's own ``dr_j . grad
     # C_j``), and with the shift down the gradient, ``dr_i = a grad C_i`` with a < 0,
     # that is ``2 a sum_i V_i rho |grad C_i|^2 < 0``: on any disordered lattice the
-    # shift's density change is a rarefaction, whatever the flow. Checked here on a jittered periodic strip with the
-    # kernel `sph.integrate.shift_density` itself (round-off only).
+    # shift's density change is a rarefaction, whatever the flow. Checked here on a
+    # jittered periodic strip with the kernel `sph.integrate.shift_density` itself
+    # (round-off only).
     import numpy as np
 
     from sph.integrate import shift_density
