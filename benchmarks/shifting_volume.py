@@ -5,8 +5,9 @@ A research measurement (issue 17 item 1, README *Tensile clumping*), not part of
 package. Two scenes:
 
 * ``film``: the steady Herschel-Bulkley film of the validation tests (24 deg, 40 mm,
-  `tests/test_validation_layer.py`), its free-surface height [dp] and surface speed
-  every 0.6 s, per shifting setting; a steady film keeps both (shifting off does);
+  `tests/test_validation_layer.py`), its thickness ``2 mean(z)`` [dp], the top row's
+  height [dp] and the surface speed every 0.6 s, per shifting setting; a steady film
+  keeps all three (shifting off does);
 * ``flow``: the sensitivity campaign's scene (`config/sensitivity/base.yaml`: the dam
   break over a slope, mu_reg 1e4 Pa s, c0 10 m/s) to 0.8 s, per dp and setting: the
   share of the material still behind the gate, the front (the furthest particle), the
@@ -26,15 +27,17 @@ Usage (from the repository root; one thread, so never two at once)::
         --settings lind off delta-plus delta-plus+consistent
 
 A setting is ``off``, ``lind`` or ``delta-plus``, with ``+consistent`` for the density
-following the shift. Measured 2026-12-18 (README *Tensile clumping*): the film rises
-+0.59 dp in 6 s under ``lind`` and +0.72 dp under ``delta-plus`` (surface speed +23 and
-+28 %), steady with shifting off; between 1.2 and 2.4 s ``lind`` raises it 0.17 mm at 20
-layers and 0.56 mm at 40, ``delta-plus`` 0.40 and 0.54 mm, ``delta-plus+consistent``
--0.022 mm at 40. On the flow (dual), ``delta-plus+consistent`` leaves 26.4,
-26.3 and 31.3 % of the material behind the gate at dp 8, 4 and 2 mm against
-``delta-plus``'s 22.6, 23.9 and 24.6 % (CFL 0.2). On the control segment (2 threads)
-shifting off gives U_s 11.7, 12.4 and 13.8 mm/s at ``xcoarse``, ``coarse`` and ``medium``
-against ``lind``'s 16.0, 19.1 and 19.9 mm/s (README *The flume*, *Convergence*).
+following the shift. Measured 2026-12-18 (README *Tensile clumping*): the film thickens
++0.79 dp in 6 s under ``lind`` and +0.96 dp under ``delta-plus`` (top row +0.59 and +0.72
+dp, surface speed +23 and +28 %), within 0.02 dp to 5.4 s with shifting off and within
+0.03 dp over 6 s under ``delta-plus+consistent``; between 1.2 and 2.4 s the top row
+rises under ``lind`` 0.17 mm at 20 layers and 0.56 mm at 40, under ``delta-plus`` 0.40 and
+0.54 mm, under ``delta-plus+consistent`` -0.022 mm at 40. On the flow (dual),
+``delta-plus+consistent`` leaves 26.4, 26.3 and 31.3 % of the material behind the gate
+at dp 8, 4 and 2 mm against ``delta-plus``'s 22.6, 23.9 and 24.6 % (CFL 0.2). On the
+control segment (2 threads) shifting off gives U_s 11.7, 12.4 and 13.8 mm/s at
+``xcoarse``, ``coarse`` and ``medium`` against ``lind``'s 16.0, 19.1 and 19.9 mm/s
+(README *The flume*, *Convergence*).
 """
 from __future__ import annotations
 
@@ -79,11 +82,13 @@ def film(layers: int, t_end: float, settings: list[str], scheme: str) -> None:
         rows = []
         for t in np.arange(0.6, t_end + 1e-9, 0.6):
             tv.run_to(st, t)
-            rows.append((t, tv.surface_height(st, dp) / dp, tv.surface_speed(st)))
+            rows.append((t, tv.layer_thickness(st) / dp, tv.surface_height(st, dp) / dp,
+                         tv.surface_speed(st)))
         print(f"film, {layers} layers, {name}, {scheme}: {st.steps} steps, "
               f"{time.perf_counter() - t0:.0f} s")
-        for t, z, u in rows:
-            print(f"  t = {t:4.1f} s  surface {z:9.4f} dp  speed {u:.5f} m/s")
+        for t, d, z, u in rows:
+            print(f"  t = {t:4.1f} s  thickness {d:9.4f} dp  top row {z:9.4f} dp  "
+                  f"speed {u:.5f} m/s")
 
 
 def flow(dps: list[float], settings: list[str], scheme: str) -> None:

@@ -60,6 +60,16 @@ def surface_height(st: Stepper, dp: float) -> float:
     return float(z[-LENGTH_DP:].mean() + 0.5 * dp)
 
 
+def layer_thickness(st: Stepper) -> float:
+    """Thickness of the layer from its centroid, ``2 mean(z)`` over the fluid (the wall's
+    surface is ``z = 0``): ``N`` particles in a uniform layer of thickness ``H`` have
+    ``mean(z) = H/2``. Unlike `surface_height` it does not change when particles trade
+    places between rows (one particle leaving the top row moves that mean by up to
+    ``1/LENGTH_DP`` = 0.083 dp), and any net upward move of the particles raises it."""
+    fl = st.pa.kind == 0
+    return float(2.0 * st.pa.z[fl].mean())
+
+
 def surface_speed(st: Stepper) -> float:
     """Mean down-slope speed of the top ``LENGTH_DP`` particles (the surface row)."""
     fl = st.pa.kind == 0
@@ -171,41 +181,54 @@ def test_film_40_layers(scheme):
 F_SAMPLES = 25    # surface samples over the window, every 0.05 s
 
 
+def test_layer_thickness_of_the_initial_film_is_its_depth():
+    # The measure the film's steadiness is judged by: 2 mean(z) of the initial lattice
+    # (rows at (k + 1/2) dp above the wall) is the depth itself, to rounding.
+    st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0)
+    assert layer_thickness(st) == pytest.approx(F_DEPTH, rel=1e-12)
+    assert surface_height(st, dp) == pytest.approx(F_DEPTH, rel=1e-12)
+
+
 def _film_surface_window(consistent: bool, scheme: str = "acoustic",
                          shifting_scheme: str = "lind"):
     """The free surface's secular change between ``F_T_END`` and ``2 F_T_END``: the
-    least-squares line through ``F_SAMPLES`` samples of its height [dp] and of its speed
-    (relative), times the window. A two-point difference is not enough: the height of
-    the top row jumps by up to 0.015 dp between samples 0.3 s apart as particles trade
-    places in it (sample scatter about the line 0.002-0.005 dp), so a difference of two
-    samples can pass or fail a 0.01 dp bound by chance."""
+    least-squares line through ``F_SAMPLES`` samples of the layer's thickness [dp]
+    (`layer_thickness`) and of its surface speed (relative), times the window. The
+    thickness, not the top row's height: as particles trade places between the top rows
+    that height jumps (one particle by up to 0.083 dp; a ``consistent`` film's fell 0.17
+    dp in its first 0.6 s, 0.21 dp under ``delta-plus``, 2026-12-18, while its
+    thickness changed by -0.005 and -0.015 dp), which a trend over a 0.01 dp bound
+    cannot tell from a volume change."""
     st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True,
                         consistent=consistent, time_stepping=scheme,
                         shifting_scheme=shifting_scheme)
     run_to(st, F_T_END)
     ts = np.linspace(F_T_END, 2.0 * F_T_END, F_SAMPLES)
-    zs, us = [], []
+    zs, tops, us = [], [], []
     for t in ts:
         run_to(st, t)
-        zs.append(surface_height(st, dp) / dp)
+        zs.append(layer_thickness(st) / dp)
+        tops.append(surface_height(st, dp) / dp)
         us.append(surface_speed(st))
     dz = np.polyfit(ts, zs, 1)[0] * F_T_END
+    dtop = np.polyfit(ts, tops, 1)[0] * F_T_END
     du = np.polyfit(ts, us, 1)[0] * F_T_END / float(np.mean(us))
-    print(f"shifting {shifting_scheme} (consistent={consistent}, {scheme}): free-surface "
-          f"height trend {dz:+.4f} dp, surface speed trend {100 * du:+.2f} % between "
-          f"t = {F_T_END} and {2 * F_T_END} s (mean speed {np.mean(us):.5f} m/s)")
+    print(f"shifting {shifting_scheme} (consistent={consistent}, {scheme}): layer "
+          f"thickness trend {dz:+.4f} dp (top row {dtop:+.4f} dp), surface speed trend "
+          f"{100 * du:+.2f} % between t = {F_T_END} and {2 * F_T_END} s (mean thickness "
+          f"{np.mean(zs):.4f} dp, speed {np.mean(us):.5f} m/s)")
     return dz, du, us[-1]
 
 
 def test_film_free_surface_steady_with_consistent_shifting(scheme):
-    # Section 6.2: "no secular change of free-surface height". Plain shifting moves
-    # particles towards the surface without their density following and the film swells
-    # (the xfail below); with the shift counted in the continuity equation
-    # (numerics.shifting.consistent) the layer compacts slightly: measured 2026-12-18,
-    # trend over 1.2-2.4 s -0.009 dp and -0.00 % (acoustic), -0.013 dp and +0.15 %
-    # (dual). Tolerances: 0.02 dp of height (0.4 % of u_s, u_s ~ h_0^4) and 0.5 % of
-    # surface speed over that window, and the speed within 5 % of the capped solution as
-    # in the shifting-free test.
+    # Section 6.2: "no secular change of free-surface height". Plain shifting spreads the
+    # particles without their density following and the film swells (the xfail below);
+    # with the shift counted in the continuity equation (numerics.shifting.consistent)
+    # it holds: measured 2026-12-18, thickness trend over 1.2-2.4 s +0.0007 dp and
+    # -0.00 % surface speed (acoustic), +0.0012 dp and +0.15 % (dual). Tolerances: 0.02
+    # dp of thickness (0.4 % of u_s, u_s ~ h_0^4) and 0.5 % of surface speed over that
+    # window, and the speed within 5 % of the capped solution as in the shifting-free
+    # test.
     dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme)
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.02
@@ -215,12 +238,11 @@ def test_film_free_surface_steady_with_consistent_shifting(scheme):
 
 def test_film_free_surface_steady_with_consistent_delta_plus_shifting(scheme):
     # The clumping-free scheme (sph/shifting.py, README 'Tensile clumping') with the shift
-    # counted in the continuity equation. Measured 2026-12-18, trend over 1.2-2.4 s:
-    # acoustic +0.0071 dp and -0.17 % surface speed, dual +0.0015 dp and -0.54 % (its
-    # first form, which weighted every pair, -0.006 and -0.017 dp; lind -0.009 and -0.013
-    # dp). Tolerances: the issue's 0.01 dp of height; 1 % of surface speed (0.01 dp is
-    # 0.2 % of u_s ~ h^4, and 1 % still fails the plain schemes' +2.5 to +4.8 %); 5 % of
-    # the capped exact speed as above.
+    # counted in the continuity equation. Measured 2026-12-18, thickness trend over
+    # 1.2-2.4 s: acoustic -0.0027 dp and -0.17 % surface speed, dual -0.0088 dp and
+    # -0.54 % (the top row's height +0.0071 and +0.0015 dp). Tolerances: the issue's
+    # 0.01 dp; 1 % of surface speed (0.01 dp is 0.2 % of u_s ~ h^4, and 1 % still fails
+    # the plain schemes' +2.5 to +4.8 %); 5 % of the capped exact speed as above.
     dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
                                       shifting_scheme="delta-plus")
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
@@ -229,13 +251,14 @@ def test_film_free_surface_steady_with_consistent_delta_plus_shifting(scheme):
     assert abs(u1 / exact_us - 1.0) < 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="known defect of the default (plain) shifting: a "
-                   "flowing free-surface layer swells, +0.078 dp and +3.5 % surface speed "
-                   "(acoustic; dual +0.068 dp, +2.5 %) over 1.2-2.4 s, secularly (+0.59 dp "
-                   "in 6 s) and more at finer dp; numerics.shifting.consistent keeps the "
-                   "film but costs 1.6-5x more steps (density-rate bound) and changes a "
-                   "flowing run's answer (test_consistent_shifting_keeps_the_flow), so it "
-                   "is off by default")
+@pytest.mark.xfail(strict=True, reason="known defect of the default (plain) shifting: it "
+                   "spreads the particles without their density following, so a flowing "
+                   "free-surface layer swells, +0.096 dp and +3.5 % surface speed "
+                   "(acoustic; dual +0.080 dp, +2.5 %) over 1.2-2.4 s, secularly and more "
+                   "at finer dp; numerics.shifting.consistent keeps the film but costs "
+                   "1.6-5x more steps (density-rate bound) and changes a flowing run's "
+                   "answer (test_consistent_shifting_keeps_the_flow), so it is off by "
+                   "default")
 def test_film_free_surface_steady_with_default_shifting(scheme):
     dz, du, _ = _film_surface_window(consistent=False, scheme=scheme)
     assert abs(dz) < 0.02
