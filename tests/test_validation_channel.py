@@ -21,7 +21,7 @@ import pytest
 
 from sph import exact
 from sph.integrate import Stepper
-from sph.options import Numerics
+from sph.options import Numerics, Shifting
 from sph.particles import Phase, PhaseTable
 from sph.scenes import build_scene
 
@@ -33,11 +33,14 @@ G_EARTH = 9.81
 def make_channel(ncross: int, gap: float, f: float, phase: Phase, c0: float,
                  length_dp: int = 12, h_over_dp: float = 1.3,
                  viscosity: str = "implicit", cfl: float = 0.2,
-                 time_stepping: str = "acoustic") -> tuple[Stepper, float]:
-    """A periodic channel ``ncross`` particles across, driven by body force ``f``."""
+                 time_stepping: str = "acoustic",
+                 shifting: Shifting | None = None) -> tuple[Stepper, float]:
+    """A periodic channel ``ncross`` particles across, driven by body force ``f``
+    (``shifting``: the default's when None)."""
     dp = gap / ncross
     num = Numerics(dp=dp, c0=c0, slope_deg=90.0, g=f, h_over_dp=h_over_dp,
-                   viscosity=viscosity, cfl=cfl, time_stepping=time_stepping)
+                   viscosity=viscosity, cfl=cfl, time_stepping=time_stepping,
+                   shifting=shifting if shifting is not None else Shifting())
     phases = PhaseTable([phase])
     scene = build_scene({"type": "channel", "length": length_dp * dp, "gap": gap},
                         phases, num)
@@ -248,3 +251,58 @@ def test_morris_poiseuille_at_the_studys_kernel_size(scheme):
     # spans 5.6 dp, so it needs 40 across (measured 1.84 % steady; 4.4 % at 20 across).
     errors = _morris_errors(40, h_over_dp=2.8, scheme=scheme)
     assert max(errors.values()) < 0.02, errors
+
+
+# --------------------------------------------------------------------------------------
+# A sealed channel's volume under shifting (issue 17, README 'Tensile clumping')
+# --------------------------------------------------------------------------------------
+
+SEAL_NCROSS = 30
+SEAL_WINDOW = (0.3, 1.2)   # after the start-up (the centre speed within 3 % by 0.3 s)
+SEAL_SAMPLES = 19
+
+
+def _sealed_density_change(shifting: Shifting, scheme: str) -> float:
+    """The HB Poiseuille channel's mean fluid density over `SEAL_WINDOW` [ppm of rho0]:
+    the least-squares line through `SEAL_SAMPLES` samples, times the window (the
+    samples scatter 50-70 ppm about it with the acoustic waves of the start-up)."""
+    st, _ = make_channel(SEAL_NCROSS, 2 * HB_H, HB_F,
+                         Phase("carbopol", RHO, TAU_Y, K, N, HB_MU_REG), HB_C0,
+                         time_stepping=scheme, shifting=shifting)
+    ts = np.linspace(*SEAL_WINDOW, SEAL_SAMPLES)
+    rho = []
+    for t in ts:
+        run_to(st, t)
+        rho.append(1e6 * (st.pa.rho[fluid(st)].mean() / RHO - 1.0))
+    change = np.polyfit(ts, rho, 1)[0] * (SEAL_WINDOW[1] - SEAL_WINDOW[0])
+    print(f"sealed channel, shifting {shifting.scheme} (consistent={shifting.consistent}, "
+          f"{scheme}): mean density {rho[0]:+.0f} -> {rho[-1]:+.0f} ppm, trend {change:+.0f} "
+          f"ppm over {SEAL_WINDOW} s")
+    return float(change)
+
+
+# Plates and periodic ends fix the fluid's area, so its mean density cannot change: a
+# shift that spreads the particles without their density following is pushed back by the
+# pressure, whose convergent flow the continuity equation counts as compression. Bound:
+# 500 ppm over the 0.9 s window, a mean pressure change of rho c0^2 5e-4 = 2 Pa (3 % of
+# tau_y). Measured 2026-12-18 over the window, acoustic and dual: the plain schemes gain
+# 4580 and 4200 ppm (a secular +4700-5100 ppm/s, +21 Pa by 1.2 s; the peak speed
+# 0.1322 against 0.1293 m/s with the shift counted, exact centre speed 0.1261); with
+# the shift counted +340 and +354 ppm (lind), -24 and +11 ppm (delta-plus).
+SEAL_TOL_PPM = 500.0
+
+
+@pytest.mark.parametrize("shifting_scheme", ["lind", "delta-plus"])
+def test_sealed_channel_keeps_its_mean_density_with_consistent_shifting(scheme,
+                                                                        shifting_scheme):
+    change = _sealed_density_change(Shifting(scheme=shifting_scheme, consistent=True),
+                                    scheme)
+    assert abs(change) < SEAL_TOL_PPM
+
+
+@pytest.mark.xfail(strict=True, reason="known defect of the default (plain) shifting: it "
+                   "spreads the particles without their density following, so a sealed "
+                   "channel's mean density climbs secularly, +4700-5100 ppm/s (its mean "
+                   "pressure +21 Pa by 1.2 s), as a free film swells")
+def test_sealed_channel_keeps_its_mean_density_with_default_shifting(scheme):
+    assert abs(_sealed_density_change(Shifting(), scheme)) < SEAL_TOL_PPM
