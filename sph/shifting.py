@@ -42,32 +42,34 @@ tangential treatment clumped more.
 With ``consistent`` (off by default) the shift is also counted in the continuity
 equation, ``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j) . grad W_ij`` (one more
 neighbour pass per step, `sph.integrate.shift_density`), ramped by the same free-surface
-switch, so the density follows the particles it moves. Without it particles pushed
-towards a free surface keep their density and a flowing layer swells under ``lind``: the
-HB film of the tests rises 0.078 dp and its surface speed 3.5 % between 1.2 and 2.4 s;
-with it the surface stays within 0.02 dp and the speed within 0.5 %. Its cost is the
-density noise it adds: in a dam break the density-rate bound of eq. A.1 takes over
-(1.6-2.8x more steps), which is why it is off by default. Under ``delta-plus`` the density
+switch, so the density follows the particles it moves. Under ``delta-plus`` the density
 change is counted in full where ``div r >= TFS`` and not at the surface (a surface
 particle's close-pair move is left out of its density, as its kernel is truncated).
-Measured as the trend over 1.2-2.4 s of 25 samples (2026-12-18): ``delta-plus`` with
-``consistent`` keeps the film within 0.0071 dp (acoustic) and 0.0015 dp (dual); alone it
-swells it, +0.21 dp (acoustic) and +0.11 dp (dual), more than ``lind`` (+0.08, +0.07).
-The swelling is secular and grows with resolution: +0.59 dp (``lind``) and +0.72 dp
-(``delta-plus``) in 6 s, the surface speed +23 and +28 %; between 1.2 and 2.4 s the
-surface rises 0.17 and 0.40 mm at 20 layers, 0.56 and 0.54 mm at 40 (shifting off:
-steady; ``delta-plus`` with ``consistent`` at 40 layers: -0.022 mm).
 
-Neither choice is right on both scenes (README 'Tensile clumping'). With ``consistent``
-the shift's density change, summed over the particles, is exactly ``2 rho sum_i V_i dr_i
-. grad C_i``, and a shift down the gradient makes that negative on any disordered lattice
-(tested): the density falls wherever the lattice is being ordered, the flow fills it by
-converging, and a flowing run changes: on the sensitivity scene (0.8 s, dual, CFL 0.2)
+Without it the shifted particles spread at constant ``sum m/rho``, which two scenes
+with an exact answer show (README 'Known defect', measured 2026-12-18):
+
+* a free film swells: the HB film of the tests thickens (``2 mean(z)``) +0.096 dp
+  (``lind``) and +0.224 dp (``delta-plus``) between 1.2 and 2.4 s, acoustic, while the
+  kernel sum in its bulk falls from the lattice's 1.011 to 0.990 by 3.6 s (``lind``),
+  secularly and more at finer dp (+0.79 / +0.96 dp in 6 s);
+* a sealed channel's pressure climbs: the HB Poiseuille channel's mean density gains
+  +4700-5100 ppm/s, the continuity equation counting as compression the convergent
+  flow by which the pressure pushes the spreading back.
+
+With it the film's thickness holds within 0.009 dp and the sealed channel's mean
+density within 360 ppm over 0.9 s (tested, both schemes). The density change sums to
+exactly ``2 rho sum_i V_i dr_i . grad C_i``, negative on any disordered lattice for a
+shift down the gradient (tested); the sealed channel shows that this is the spreading
+the shift really causes. Its costs, which keep it off by default: the density-rate bound
+of eq. A.1 takes over (1.6-2.8x more steps in a dam break, 4-5x on the sensitivity
+scene), and a flowing run changes: on the sensitivity scene (0.8 s, dual, CFL 0.2)
 26.4, 26.3 and 31.3 % of the material stays behind the gate at dp 8, 4 and 2 mm against
-22.6, 23.9 and 24.6 % without it (shifting off, acoustic: 25.2 % at 2 mm), the front
-30-35 mm short at each dp, in 4-5x the sub-steps. Without ``consistent`` the same
-ordering is volume the particles gain, which would account for the film's swelling
-(not shown).
+22.6, 23.9 and 24.6 % without it, the front 30-35 mm short at each dp. That scene has no
+exact answer. Shifting off (25.2 % at 2 mm) is no reference, as it fails in shear: the
+sealed channel's mean density jumps 2 % and its peak speed runs 20-34 % fast. The
+Taylor correction ``dr . grad rho`` of Lind et al. (2012) does not touch the swelling
+(the film's thickness within 3e-4 dp of plain ``lind``).
 """
 from ._jit import formula
 from .kernels import wendland_w

@@ -371,17 +371,20 @@ def test_delta_plus_shifting_keeps_the_flow_of_lind(tmp_path):
     assert abs(front_d - front_l) < 0.015
 
 
-@pytest.mark.xfail(strict=True, reason="known defect of numerics.shifting.consistent: the "
-                   "shift's density change rarefies on average (tests/test_shifting.py), "
-                   "the flow fills it by converging, and the surge is shorter: at dp 8 mm "
-                   "(dual) 26.4 % of the material behind the gate against 22.6 %, the "
-                   "front 35 mm short; at 4 and 2 mm 2.4 and 6.7 points, 30 and 32 mm")
+@pytest.mark.xfail(strict=True, reason="open (issue 17 item 1): numerics.shifting."
+                   "consistent changes a flowing run's answer. The density following the "
+                   "shift rarefies on average (tests/test_shifting.py), the flow fills it "
+                   "by converging, and the surge is shorter: at dp 8 mm (dual) 26.4 % of "
+                   "the material behind the gate against 22.6 %, the front 35 mm short; "
+                   "at 4 and 2 mm 2.4 and 6.7 points, 30 and 32 mm. The film and the "
+                   "sealed channel show that the plain shift is the one that gains volume "
+                   "(test_validation_layer, test_validation_channel); this scene has no "
+                   "exact answer")
 def test_consistent_shifting_keeps_the_flow(tmp_path):
-    # The density following the shift keeps the film's surface (test_validation_layer)
-    # but must not change a flowing run's answer either; the same bounds as the
-    # delta-plus test above. Measured 2026-12-18 (dual, dp 8 mm, 0.8 s): delta-plus
-    # 22.6 % behind, front 0.127 m, 4 128 sub-steps; with consistent 26.4 %, 0.092 m,
-    # 18 890 sub-steps (the density-rate bound).
+    # The two settings must agree on a flowing run's answer before either is trusted
+    # there; the same bounds as the delta-plus test above. Measured 2026-12-18 (dual, dp
+    # 8 mm, 0.8 s): delta-plus 22.6 % behind, front 0.127 m, 4 128 sub-steps; with
+    # consistent 26.4 %, 0.092 m, 18 890 sub-steps (the density-rate bound).
     plain = _flume(tmp_path, "plain", 0.8, shifting="delta-plus", time_stepping="dual")
     cons = _flume(tmp_path, "consistent", 0.8, shifting="delta-plus", time_stepping="dual",
                   consistent=True)
