@@ -6,8 +6,9 @@ package. Two scenes:
 
 * ``film``: the steady Herschel-Bulkley film of the validation tests (24 deg, 40 mm,
   `tests/test_validation_layer.py`), its thickness ``2 mean(z)`` [dp], the top row's
-  height [dp] and the surface speed every 0.6 s, per shifting setting; a steady film
-  keeps all three (shifting off does);
+  height [dp], the surface speed, the bulk's mean kernel sum and the volume ``sum m/rho``
+  (over the period, [dp]) every 0.6 s, per shifting setting; a steady film keeps all
+  (shifting off does);
 * ``flow``: the sensitivity campaign's scene (`config/sensitivity/base.yaml`: the dam
   break over a slope, mu_reg 1e4 Pa s, c0 10 m/s) to 0.8 s, per dp and setting: the
   share of the material still behind the gate, the front (the furthest particle), the
@@ -70,6 +71,31 @@ def _setting(name: str) -> tuple[bool, str, bool]:
     return scheme != "off", scheme if scheme != "off" else "lind", extra == "consistent"
 
 
+def _bulk_kernel_sum(st, dp: float, layers: int, lx: float) -> float:
+    """Mean kernel sum ``sum_j V_j W_ij`` (the particle itself included) over the film's
+    particles 4 dp or more from the wall and the surface: 1.011 on the initial lattice
+    (h = 1.3 dp); below it the particles are spread wider than their volumes ``m/rho``."""
+    from scipy.spatial import cKDTree
+
+    from sph.kernels import wendland_alpha
+
+    fl = st.pa.kind == 0
+    x, z = st.pa.x[fl], st.pa.z[fl]
+    vol = st.pa.mass[fl] / st.pa.rho[fl]
+    xs = np.concatenate([x - lx, x, x + lx])             # periodic along the slope
+    zs, vs = np.tile(z, 3), np.tile(vol, 3)
+    bulk = (z > 4 * dp) & (z < (layers - 4) * dp)
+    tree = cKDTree(np.column_stack([xs, zs]))
+    h = st.h
+    sums = []
+    for i in np.flatnonzero(bulk):
+        j = np.asarray(tree.query_ball_point((x[i], z[i]), 2 * h))
+        q = np.hypot(xs[j] - x[i], zs[j] - z[i]) / h
+        a = 1.0 - 0.5 * q
+        sums.append(np.sum(vs[j] * wendland_alpha(h) * a**4 * (2.0 * q + 1.0)))
+    return float(np.mean(sums))
+
+
 def film(layers: int, t_end: float, settings: list[str], scheme: str) -> None:
     import tests.test_validation_layer as tv
 
@@ -82,13 +108,16 @@ def film(layers: int, t_end: float, settings: list[str], scheme: str) -> None:
         rows = []
         for t in np.arange(0.6, t_end + 1e-9, 0.6):
             tv.run_to(st, t)
+            fl = st.pa.kind == 0
+            lx = tv.LENGTH_DP * dp
             rows.append((t, tv.layer_thickness(st) / dp, tv.surface_height(st, dp) / dp,
-                         tv.surface_speed(st)))
+                         tv.surface_speed(st), _bulk_kernel_sum(st, dp, layers, lx),
+                         float(np.sum(st.pa.mass[fl] / st.pa.rho[fl])) / (lx * dp)))
         print(f"film, {layers} layers, {name}, {scheme}: {st.steps} steps, "
               f"{time.perf_counter() - t0:.0f} s")
-        for t, d, z, u in rows:
+        for t, d, z, u, c, v in rows:
             print(f"  t = {t:4.1f} s  thickness {d:9.4f} dp  top row {z:9.4f} dp  "
-                  f"speed {u:.5f} m/s")
+                  f"speed {u:.5f} m/s  bulk kernel sum {c:.4f}  sum m/rho {v:.4f} dp")
 
 
 def flow(dps: list[float], settings: list[str], scheme: str) -> None:
