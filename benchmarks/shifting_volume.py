@@ -77,7 +77,7 @@ def _bulk_kernel_sum(st, dp: float, layers: int, lx: float) -> float:
     (h = 1.3 dp); below it the particles are spread wider than their volumes ``m/rho``."""
     from scipy.spatial import cKDTree
 
-    from sph.kernels import wendland_alpha
+    from sph.kernels import wendland_w
 
     fl = st.pa.kind == 0
     x, z = st.pa.x[fl], st.pa.z[fl]
@@ -89,10 +89,9 @@ def _bulk_kernel_sum(st, dp: float, layers: int, lx: float) -> float:
     h = st.h
     sums = []
     for i in np.flatnonzero(bulk):
-        j = np.asarray(tree.query_ball_point((x[i], z[i]), 2 * h))
-        q = np.hypot(xs[j] - x[i], zs[j] - z[i]) / h
-        a = 1.0 - 0.5 * q
-        sums.append(np.sum(vs[j] * wendland_alpha(h) * a**4 * (2.0 * q + 1.0)))
+        j = tree.query_ball_point((x[i], z[i]), 2 * h)
+        sums.append(sum(vs[k] * wendland_w(float(np.hypot(xs[k] - x[i], zs[k] - z[i])), h)
+                        for k in j))
     return float(np.mean(sums))
 
 
