@@ -195,9 +195,9 @@ def _film_surface_window(consistent: bool, scheme: str = "acoustic",
     least-squares line through ``F_SAMPLES`` samples of the layer's thickness [dp]
     (`layer_thickness`) and of its surface speed (relative), times the window. The
     thickness, not the top row's height: as particles trade places between the top rows
-    that height jumps (one particle by up to 0.083 dp; a ``consistent`` film's fell 0.17
-    dp in its first 0.6 s, 0.21 dp under ``delta-plus``, 2026-12-18, while its
-    thickness changed by -0.005 and -0.015 dp), which a trend over a 0.01 dp bound
+    that height jumps (one particle by up to 0.083 dp; a ``consistent`` film's fell 0.18
+    dp in its first 0.6 s, 0.22 dp under ``delta-plus``, 2026-12-18, while its
+    thickness changed by -0.007 and -0.017 dp), which a trend over a 0.01 dp bound
     cannot tell from a volume change."""
     st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True,
                         consistent=consistent, time_stepping=scheme,
