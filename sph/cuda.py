@@ -116,6 +116,7 @@ class _Kernels:
                            (implicit.explicit_accel, ()), (implicit.viscous_damping, ()),
                            (implicit.apply_damping, ()), (implicit.start_advection, ()),
                            (integrate.shift_density, ()),
+                           (integrate.spread_shift_density, ()),
                            (integrate.apply_shift_density, ()),
                            (equations.gradient_pass, ()), (equations.transpose_viscosity, ()),
                            (equations.force_pass, ()), (implicit.visc_pairs, ()),

@@ -95,7 +95,7 @@ from .eos import tait_pressure
 from .equations import force_pass, gradient_pass, transpose_viscosity
 from .guards import Unstable, check_state
 from .implicit import apply_damping, explicit_accel, start_advection, viscous_damping
-from .kernels import wendland_f
+from .kernels import wendland_f, wendland_w
 from .neighbours import Grid, NeighbourList, min_image
 from .options import Domain, Numerics
 from .particles import KIND_FLUID, KIND_OUT, KIND_WALL, Particles, PhaseTable
@@ -224,6 +224,41 @@ def shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, h, periodic, lx, div
             out[i] = rho[i] * acc * min(max((divr[i] - tfs) / (2.0 - tfs), 0.0), 1.0)
         else:
             out[i] = rho[i] * acc if divr[i] >= tfs else 0.0
+
+
+@kernel(parallel=True)
+def spread_shift_density(n, x, z, kind, vol, rho, drs, divr, tfs, nbr, nn, h, periodic,
+                         lx, out):
+    """The shift's density change spread over each particle's kernel, conservatively:
+    with ``s = drs / rho`` (minus the relative volume change),
+    ``s_i + sum_j V_j W_ij (s_j - s_i)`` over the fluid particles ``div r >= tfs`` (the
+    others, the free surface, keep their ``drs``).
+
+    The raw change measures the lattice one particle at a time: in a violent flow its
+    particle-scale part drives a particle-scale continuity rate of the opposite sign,
+    about 50x the flow's, which the density-rate bound then follows (4-5x the steps of
+    plain shifting). Spread over the kernel, that part is gone; the pair sum is
+    antisymmetric, so ``sum_i V_i s_i`` (the shift's volume change, what keeps a film's
+    thickness and a sealed fluid's pressure) is unchanged to rounding. README
+    'Tensile clumping'."""
+    r2max = 4.0 * h * h
+    for i in prange(n):
+        if kind[i] != KIND_FLUID or divr[i] < tfs:
+            out[i] = drs[i]
+            continue
+        si = drs[i] / rho[i]
+        acc = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            if j == i or kind[j] != KIND_FLUID or divr[j] < tfs:
+                continue
+            dx = min_image(x[i] - x[j], periodic, lx)
+            dz = z[i] - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2max:
+                continue
+            acc += vol[j] * wendland_w(math.sqrt(r2), h) * (drs[j] / rho[j] - si)
+        out[i] = rho[i] * (si + acc)
 
 
 @kernel(parallel=True)
@@ -704,8 +739,8 @@ class Stepper:
     # in the same order.
     _KERNELS = {f.__name__: f for f in (
         update_volume, gradient_pass, transpose_viscosity, force_pass, predictor, corrector,
-        shift_density, apply_shift_density, dual_finish, explicit_accel, clear2,
-        viscous_damping, apply_damping, start_advection)}
+        shift_density, spread_shift_density, apply_shift_density, dual_finish, explicit_accel,
+        clear2, viscous_damping, apply_damping, start_advection)}
 
     def _call(self, name: str, *args):
         """Run kernel ``name`` (its first argument is the row count)."""
@@ -801,7 +836,13 @@ class Stepper:
         self._call("shift_density", n, pa.x, pa.z, pa.kind, pa.vol, pa.rho, pa.sx, pa.sz,
                    nl.nbr, nl.nn, self.h, g.periodic, g.lx, pa.divr, s.surface_threshold,
                    pa.drho_shift, self.tensile_r == 0.0)
-        self._call("apply_shift_density", n, pa.kind, pa.rho, pa.drho_shift, pa.p,
+        drs = pa.drho_shift
+        if s.spread:
+            self._call("spread_shift_density", n, pa.x, pa.z, pa.kind, pa.vol, pa.rho,
+                       pa.drho_shift, pa.divr, s.surface_threshold, nl.nbr, nl.nn, self.h,
+                       g.periodic, g.lx, pa.drho_spread)
+            drs = pa.drho_spread
+        self._call("apply_shift_density", n, pa.kind, pa.rho, drs, pa.p,
                    pa.phase, ph.rho0, num.c0, num.gamma, num.rho_min, num.rho_max)
 
     # -- guards ---------------------------------------------------------------

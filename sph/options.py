@@ -18,6 +18,7 @@ class Shifting:
     surface_threshold: float = 1.5
     clamp: float = 0.1
     consistent: bool = False
+    spread: bool = False
     scheme: str = "lind"
     tensile_r: float = 0.2
 

@@ -73,8 +73,9 @@ PERSISTENT_DEFAULTS = {"binv": 1.0, "muw": 0.0}
 # permuted with the persistent ones when slots are re-sorted mid-step, never saved (a
 # checkpoint falls between advection steps, which reset them).
 STEP_FLOAT = ("u_step", "w_step", "u_damp", "w_damp")
-WORK_FLOAT = ("drho_shift", "vol", "mut", "u_tmp", "w_tmp", "qxx", "qxz", "qzx", "qzz", "cx", "cz",
-              "gcx", "gcz", "gtx", "gtz", "divr", "wall_s", "xref", "zref", "sx", "sz")
+WORK_FLOAT = ("drho_shift", "drho_spread", "vol", "mut", "u_tmp", "w_tmp", "qxx", "qxz",
+              "qzx", "qzz", "cx", "cz", "gcx", "gcz", "gtx", "gtz", "divr", "wall_s", "xref",
+              "zref", "sx", "sz")
 
 
 class Particles:

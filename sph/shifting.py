@@ -70,6 +70,19 @@ exact answer. Shifting off (25.2 % at 2 mm) is no reference, as it fails in shea
 sealed channel's mean density jumps 2 % and its peak speed runs 20-34 % fast. The
 Taylor correction ``dr . grad rho`` of Lind et al. (2012) does not touch the swelling
 (the film's thickness within 3e-4 dp of plain ``lind``).
+
+Why the density-rate bound takes over with ``consistent``: the raw change measures the
+lattice particle by particle, and in each sub-step the flow undoes most of it with a
+continuity rate of the opposite sign, about 1e4 kg/m^3/s at the 99th percentile in the
+``xcoarse`` dam break against 100-250 without ``consistent`` (the density's own
+particle-scale scatter about the same, 3-4e-4). Bounding the net rate instead takes
+4.7x fewer sub-steps but moves the dam-break front 15 mm ahead at 2 s (it comes back only
+at a CFL as small as the bound's steps): not done. ``spread`` (off by default) spreads
+the change over the kernel, conservatively (`sph.integrate.spread_shift_density`): the
+volume checks hold, the dam break takes 2.0-2.4x fewer sub-steps and its front stays
+within 1-3 mm of the raw form's at ``coarse`` and ``medium``, but on the sensitivity
+scene 0.8-2.1 points more material stays behind the gate (README 'Tensile clumping',
+The density-rate cost).
 """
 from ._jit import formula
 from .kernels import wendland_w

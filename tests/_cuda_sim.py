@@ -61,9 +61,10 @@ CASES = {
     # density diffusion, symplectic, acoustic time stepping
     "flume": flume(2, shifting={"consistent": True}, time_stepping="acoustic"),
     # dual time stepping (advection steps of up to 2 h/c0: 10 sub-steps, cheap under the
-    # simulator): sub-step damping, the viscous step of an advection step
-    "flume-dual": flume(2, shifting={"consistent": True}, time_stepping="dual",
-                        advection_step_max=2.0),
+    # simulator): sub-step damping, the viscous step of an advection step; the
+    # consistent density change spread over the kernel (the acoustic case has it raw)
+    "flume-dual": flume(2, shifting={"consistent": True, "spread": True},
+                        time_stepping="dual", advection_step_max=2.0),
     "flume-explicit-stress": flume(3, viscosity="explicit", viscous_operator="stress",
                                    time_stepping="acoustic"),
     # delta-plus shifting: the tensile-weighted sums of both passes, the tangential shift

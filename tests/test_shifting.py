@@ -79,31 +79,27 @@ def test_both_schemes_clamp_each_component():
         assert (abs(sx), abs(sz)) == (lim, lim)
 
 
-def test_consistent_density_change_of_a_shift_down_grad_c_rarefies_on_average():
-    # Why `consistent` changes a flowing run's answer (sph/shifting.py, README 'Tensile
-    # clumping'): the shift's density change ``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j)
-    # . grad_i W_ij`` sums, over any set of particles, to exactly ``2 sum_i V_i rho dr_i .
-    # grad C_i`` (the pair terms in dr_j, summed over i, give each j's own ``dr_j . grad
-    # C_j``), and with the shift down the gradient, ``dr_i = a grad C_i`` with a < 0,
-    # that is ``2 a sum_i V_i rho |grad C_i|^2 < 0``: on any disordered lattice the
-    # shift's density change is a rarefaction, whatever the flow. Checked here on a
-    # jittered periodic strip with the kernel `sph.integrate.shift_density` itself
-    # (round-off only).
+def _jittered_strip(seed: int = 7, rho_jitter: float = 0.0):
+    """A periodic strip of 16 x 12 particles jittered by up to 0.2 dp, its all-pairs
+    neighbour list, ``grad C``, a shift down it (``a grad C``, a < 0) and the shift's
+    density change from the kernel `sph.integrate.shift_density` itself (the whole
+    strip counted as bulk, ``div r = 2``). ``rho_jitter``: the densities spread by up
+    to that fraction about 1000, the volumes ``m / rho`` of an equal mass."""
     import numpy as np
 
     from sph.integrate import shift_density
     from sph.kernels import wendland_f
     from sph.particles import KIND_FLUID
 
-    rng = np.random.default_rng(7)
+    rng = np.random.default_rng(seed)
     nx, nz = 16, 12
     lx = nx * DP
     gx, gz = np.meshgrid((np.arange(nx) + 0.5) * DP, (np.arange(nz) + 0.5) * DP)
     x = (gx.ravel() + rng.uniform(-0.2, 0.2, nx * nz) * DP) % lx
     z = gz.ravel() + rng.uniform(-0.2, 0.2, nx * nz) * DP
     n = x.size
-    rho = np.full(n, 1000.0)
-    vol = np.full(n, DP * DP)
+    rho = 1000.0 * (1.0 + rho_jitter * rng.uniform(-1.0, 1.0, n))
+    vol = 1000.0 * DP * DP / rho
     kind = np.full(n, KIND_FLUID, dtype=np.int8)
     dx = x[:, None] - x[None, :]
     dx -= lx * np.round(dx / lx)                  # periodic along x
@@ -120,14 +116,76 @@ def test_consistent_density_change_of_a_shift_down_grad_c_rarefies_on_average():
     for i in range(n):
         nbr[i, :nn[i]] = np.flatnonzero(near[i])
     out = np.zeros(n)
-    divr = np.full(n, 2.0)                        # the whole strip counted as bulk
+    divr = np.full(n, 2.0)
     shift_density(n, x, z, kind, vol, rho, sx, sz, nbr, nn, H, True, lx, divr, 1.5, out,
                   False)
+    return dict(n=n, x=x, z=z, kind=kind, vol=vol, rho=rho, sx=sx, sz=sz, gcx=gcx,
+                gcz=gcz, nbr=nbr, nn=nn, lx=lx, nz=nz, divr=divr, drs=out, r=r, near=near)
+
+
+def test_consistent_density_change_of_a_shift_down_grad_c_rarefies_on_average():
+    # Why `consistent` changes a flowing run's answer (sph/shifting.py, README 'Tensile
+    # clumping'): the shift's density change ``Delta rho_i = rho_i sum_j V_j (dr_i - dr_j)
+    # . grad_i W_ij`` sums, over any set of particles, to exactly ``2 sum_i V_i rho dr_i .
+    # grad C_i`` (the pair terms in dr_j, summed over i, give each j's own ``dr_j . grad
+    # C_j``), and with the shift down the gradient, ``dr_i = a grad C_i`` with a < 0,
+    # that is ``2 a sum_i V_i rho |grad C_i|^2 < 0``: on any disordered lattice the
+    # shift's density change is a rarefaction, whatever the flow. Checked here on a
+    # jittered periodic strip with the kernel `sph.integrate.shift_density` itself
+    # (round-off only).
+    import numpy as np
+
+    s = _jittered_strip()
+    vol, out = s["vol"], s["drs"]
     total = float(np.sum(vol * out))
-    expected = 2.0 * 1000.0 * float(np.sum(vol * (sx * gcx + sz * gcz)))
+    expected = 2.0 * 1000.0 * float(np.sum(vol * (s["sx"] * s["gcx"] + s["sz"] * s["gcz"])))
     assert total == pytest.approx(expected, rel=1e-9)
     assert expected < 0.0
     # not a surface effect or an edge effect of the strip: the interior rows alone lose
     # density on average too
+    nz, z = s["nz"], s["z"]
     interior = (z > 3 * DP) & (z < (nz - 3) * DP)
     assert float(np.mean(out[interior])) < 0.0
+
+
+def test_spread_shift_density_keeps_the_volume_change_and_removes_its_particle_scale():
+    # `sph.integrate.spread_shift_density` (numerics.shifting.spread, README 'Tensile
+    # clumping'): s_i = drs_i / rho_i becomes s_i + sum_j V_j W_ij (s_j - s_i) over the
+    # bulk particles. Checked on the jittered strip, densities spread by 1 % so that
+    # volumes and densities differ from particle to particle:
+    import numpy as np
+
+    from sph.integrate import spread_shift_density
+
+    s = _jittered_strip(seed=11, rho_jitter=0.01)
+    n, vol, rho, drs, divr = s["n"], s["vol"], s["rho"], s["drs"], s["divr"].copy()
+    divr[s["z"] > (s["nz"] - 1) * DP] = 1.2       # the top row: a free surface
+    args = (n, s["x"], s["z"], s["kind"], vol, rho)
+    rest = (s["nbr"], s["nn"], H, True, s["lx"])
+    out = np.zeros(n)
+    spread_shift_density(*args, drs, divr, 1.5, *rest, out)
+    bulk = divr >= 1.5
+    # * the volume change sum_i V_i s_i is kept: the pair sum is antisymmetric (round-off)
+    assert float(np.sum(vol * out / rho)) == pytest.approx(float(np.sum(vol * drs / rho)),
+                                                           rel=1e-12)
+    # * the surface particles keep their own change, exactly
+    assert np.array_equal(out[~bulk], drs[~bulk])
+    # * the particle-scale part goes: the part of s that differs from its own kernel
+    #   average (Shepard, self included) falls to 0.38-0.43 of the raw one (measured
+    #   2026-12-18 on seeds 3, 7 and 11; 1 for a spread that does nothing), while the
+    #   longer-wavelength part and the mean stay (the whole spread falls only to 0.73-0.75)
+    from sph.kernels import wendland_w
+
+    near = s["near"] | np.eye(n, dtype=bool)
+    w = np.where(near, np.vectorize(lambda q: wendland_w(q, H))(s["r"]), 0.0) * vol[None, :]
+
+    def particle_scale(f):
+        return f - (w @ f) / w.sum(axis=1)
+
+    raw, spread = drs / rho, out / rho
+    ratio = np.std(particle_scale(spread)[bulk]) / np.std(particle_scale(raw)[bulk])
+    assert ratio < 0.5
+    # * a uniform relative change is left as it is
+    uniform = 1e-4 * rho
+    spread_shift_density(*args, uniform, divr, 1.5, *rest, out)
+    assert np.allclose(out, uniform, rtol=1e-13, atol=0.0)
