@@ -276,8 +276,8 @@ def _sealed_density_change(shifting: Shifting, scheme: str) -> float:
         rho.append(1e6 * (st.pa.rho[fluid(st)].mean() / RHO - 1.0))
     change = np.polyfit(ts, rho, 1)[0] * (SEAL_WINDOW[1] - SEAL_WINDOW[0])
     print(f"sealed channel, shifting {shifting.scheme} (consistent={shifting.consistent}, "
-          f"{scheme}): mean density {rho[0]:+.0f} -> {rho[-1]:+.0f} ppm, trend {change:+.0f} "
-          f"ppm over {SEAL_WINDOW} s")
+          f"spread={shifting.spread}, {scheme}): mean density {rho[0]:+.0f} -> "
+          f"{rho[-1]:+.0f} ppm, trend {change:+.0f} ppm over {SEAL_WINDOW} s")
     return float(change)
 
 
@@ -297,6 +297,16 @@ def test_sealed_channel_keeps_its_mean_density_with_consistent_shifting(scheme,
                                                                         shifting_scheme):
     change = _sealed_density_change(Shifting(scheme=shifting_scheme, consistent=True),
                                     scheme)
+    assert abs(change) < SEAL_TOL_PPM
+
+
+@pytest.mark.parametrize("scheme", ["dual"])
+def test_sealed_channel_keeps_its_mean_density_with_spread_consistent_shifting(scheme):
+    # The shift's density change spread over the kernel (numerics.shifting.spread) keeps
+    # its sum, so the channel's volume holds as with the raw change. Measured 2026-12-18
+    # over the window: delta-plus +18 ppm (dual; acoustic -17 ppm; lind +366 and +340).
+    change = _sealed_density_change(Shifting(scheme="delta-plus", consistent=True,
+                                             spread=True), scheme)
     assert abs(change) < SEAL_TOL_PPM
 
 

@@ -32,11 +32,12 @@ def make_layer(depth: float, nz: int, slope_deg: float, mu_reg: float, c0: float
                shifting: bool = True, consistent: bool = False,
                viscosity: str = "implicit",
                time_stepping: str = "acoustic",
-               shifting_scheme: str = "lind") -> tuple[Stepper, float]:
+               shifting_scheme: str = "lind",
+               spread: bool = False) -> tuple[Stepper, float]:
     dp = depth / nz
     num = Numerics(dp=dp, c0=c0, slope_deg=slope_deg, viscosity=viscosity,
                    shifting=Shifting(enabled=shifting, consistent=consistent,
-                                     scheme=shifting_scheme),
+                                     scheme=shifting_scheme, spread=spread),
                    time_stepping=time_stepping)
     phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, mu_reg)])
     scene = build_scene({"type": "layer", "length": LENGTH_DP * dp, "depth": depth},
@@ -190,7 +191,7 @@ def test_layer_thickness_of_the_initial_film_is_its_depth():
 
 
 def _film_surface_window(consistent: bool, scheme: str = "acoustic",
-                         shifting_scheme: str = "lind"):
+                         shifting_scheme: str = "lind", spread: bool = False):
     """The free surface's secular change between ``F_T_END`` and ``2 F_T_END``: the
     least-squares line through ``F_SAMPLES`` samples of the layer's thickness [dp]
     (`layer_thickness`) and of its surface speed (relative), times the window. The
@@ -201,7 +202,7 @@ def _film_surface_window(consistent: bool, scheme: str = "acoustic",
     cannot tell from a volume change."""
     st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True,
                         consistent=consistent, time_stepping=scheme,
-                        shifting_scheme=shifting_scheme)
+                        shifting_scheme=shifting_scheme, spread=spread)
     run_to(st, F_T_END)
     ts = np.linspace(F_T_END, 2.0 * F_T_END, F_SAMPLES)
     zs, tops, us = [], [], []
@@ -213,7 +214,8 @@ def _film_surface_window(consistent: bool, scheme: str = "acoustic",
     dz = np.polyfit(ts, zs, 1)[0] * F_T_END
     dtop = np.polyfit(ts, tops, 1)[0] * F_T_END
     du = np.polyfit(ts, us, 1)[0] * F_T_END / float(np.mean(us))
-    print(f"shifting {shifting_scheme} (consistent={consistent}, {scheme}): layer "
+    print(f"shifting {shifting_scheme} (consistent={consistent}, spread={spread}, "
+          f"{scheme}): layer "
           f"thickness trend {dz:+.4f} dp (top row {dtop:+.4f} dp), surface speed trend "
           f"{100 * du:+.2f} % between t = {F_T_END} and {2 * F_T_END} s (mean thickness "
           f"{np.mean(zs):.4f} dp, speed {np.mean(us):.5f} m/s)")
@@ -245,6 +247,21 @@ def test_film_free_surface_steady_with_consistent_delta_plus_shifting(scheme):
     # the plain schemes' +2.5 to +4.8 %); 5 % of the capped exact speed as above.
     dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
                                       shifting_scheme="delta-plus")
+    exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
+    assert abs(dz) < 0.01
+    assert abs(du) < 0.01
+    assert abs(u1 / exact_us - 1.0) < 0.05
+
+
+@pytest.mark.parametrize("scheme", ["dual"])
+def test_film_free_surface_steady_with_spread_consistent_delta_plus_shifting(scheme):
+    # The same with the shift's density change spread over the kernel
+    # (numerics.shifting.spread, sph.integrate.spread_shift_density), which keeps its
+    # sum: the film's volume must hold as well. Measured 2026-12-18, thickness trend over
+    # 1.2-2.4 s: dual -0.0028 dp and -0.32 % surface speed (acoustic -0.0035 dp, -0.22 %;
+    # dual only here, the production scheme). Tolerances as above.
+    dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
+                                      shifting_scheme="delta-plus", spread=True)
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.01
     assert abs(du) < 0.01
