@@ -13,6 +13,9 @@ package. Two scenes:
   break over a slope, mu_reg 1e4 Pa s, c0 10 m/s) to 0.8 s, per dp and setting: the
   share of the material still behind the gate, the front (the furthest particle), the
   steps and sub-steps, and the closest pair at 0.8 s;
+* ``dambreak``: the workflow's dam-break file at a preset from a given gate, to the
+  front's arrival at -0.083 m: the sub-steps (and how many the density-rate bound set),
+  the arrival, the front every 0.5 s, the wall time and the closest pair at the end;
 * ``segment``: a preset's control segment (after its workflow run:
   ``results/<preset>/runs/control``), restarted from the same dam-break state with each
   setting in the segment only, reduced as the workflow does (`analysis.diagnostics`):
@@ -26,9 +29,15 @@ Usage (from the repository root; one thread, so never two at once)::
         --time-stepping dual --settings delta-plus delta-plus+consistent
     python benchmarks/shifting_volume.py segment --preset coarse \
         --settings lind off delta-plus delta-plus+consistent
+    python benchmarks/shifting_volume.py dambreak --preset coarse --x-gate -1.116 \
+        --settings lind delta-plus+consistent delta-plus+consistent-spread
 
 A setting is ``off``, ``lind`` or ``delta-plus``, with ``+consistent`` for the density
-following the shift. Measured 2026-12-18 (README *Tensile clumping*): the film thickens
+following the shift, ``+consistent-spread`` for that change spread over the kernel
+(``numerics.shifting.spread``). On the ``coarse`` dam break from -1.116 m (2026-12-18,
+README 'Tensile clumping', The density-rate cost) ``delta-plus+consistent`` takes
+50 218 sub-steps and ``delta-plus+consistent-spread`` 21 599, their fronts 0.8 mm apart
+at 2 s. Measured 2026-12-18 (README *Tensile clumping*): the film thickens
 +0.79 dp in 6 s under ``lind`` and +0.96 dp under ``delta-plus`` (top row +0.59 and +0.72
 dp, surface speed +23 and +28 %), within 0.02 dp to 5.4 s with shifting off and within
 0.03 dp over 6 s under ``delta-plus+consistent``; between 1.2 and 2.4 s the top row
@@ -62,13 +71,17 @@ from sph.config import validate  # noqa: E402
 from sph.simulation import run_simulation  # noqa: E402
 
 
-def _setting(name: str) -> tuple[bool, str, bool]:
-    """``(enabled, scheme, consistent)`` of a setting name."""
+def _setting(name: str) -> dict:
+    """``numerics.shifting`` of a setting name: ``off``, ``lind`` or ``delta-plus``, with
+    ``+consistent`` for the density following the shift (its raw per-particle form) or
+    ``+consistent-spread`` for that change spread over the kernel (``spread: true``)."""
     scheme, _, extra = name.partition("+")
-    if scheme not in ("off", "lind", "delta-plus") or extra not in ("", "consistent"):
+    if scheme not in ("off", "lind", "delta-plus") or extra not in ("", "consistent",
+                                                                      "consistent-spread"):
         raise SystemExit(f"unknown setting {name!r}: off, lind or delta-plus, "
-                         "optionally +consistent")
-    return scheme != "off", scheme if scheme != "off" else "lind", extra == "consistent"
+                         "optionally +consistent or +consistent-spread")
+    return {"enabled": scheme != "off", "scheme": scheme if scheme != "off" else "lind",
+            "consistent": extra != "", "spread": extra == "consistent-spread"}
 
 
 def _bulk_kernel_sum(st, dp: float, layers: int, lx: float) -> float:
@@ -99,10 +112,11 @@ def film(layers: int, t_end: float, settings: list[str], scheme: str) -> None:
     import tests.test_validation_layer as tv
 
     for name in settings:
-        enabled, shifting, consistent = _setting(name)
+        sh = _setting(name)
         st, dp = tv.make_layer(tv.F_DEPTH, layers, tv.F_SLOPE, tv.F_MU_REG, tv.F_C0,
-                               shifting=enabled, consistent=consistent,
-                               time_stepping=scheme, shifting_scheme=shifting)
+                               shifting=sh["enabled"], consistent=sh["consistent"],
+                               time_stepping=scheme, shifting_scheme=sh["scheme"],
+                               spread=sh["spread"])
         t0 = time.perf_counter()
         rows = []
         for t in np.arange(0.6, t_end + 1e-9, 0.6):
@@ -123,13 +137,11 @@ def flow(dps: list[float], settings: list[str], scheme: str) -> None:
     base = yaml.safe_load((REPO / "config/sensitivity/base.yaml").read_text())
     for dp in dps:
         for name in settings:
-            enabled, shifting, consistent = _setting(name)
             cfg = copy.deepcopy(base)
             cfg["numerics"].update(c0=10.0, dp=dp, h_over_dp=1.3, cfl=0.2,
                                    viscosity="implicit", density_diffusion=0.1,
                                    time_stepping=scheme)
-            cfg["numerics"]["shifting"] = {"enabled": enabled, "scheme": shifting,
-                                           "consistent": consistent}
+            cfg["numerics"]["shifting"] = _setting(name)
             cfg["phases"][0]["mu_reg"] = 1e4
             cfg["time"].update(t_end=0.8, output_interval=0.1)
             with tempfile.TemporaryDirectory() as tmp:
@@ -157,11 +169,9 @@ def segment(preset: str, settings: list[str], threads: int) -> None:
     raw = yaml.safe_load((control / "run.yaml").read_text())
     state = json.loads((control / "run.json").read_text())["restart_from"]
     for name in settings:
-        enabled, shifting, consistent = _setting(name)
         cfg = copy.deepcopy(raw)
         cfg["name"] = f"{raw['name']}-{name}"
-        cfg["numerics"]["shifting"] = {"enabled": enabled, "scheme": shifting,
-                                       "consistent": consistent}
+        cfg["numerics"]["shifting"] = _setting(name)
         with tempfile.TemporaryDirectory() as tmp:
             out = Path(tmp) / "run"
             t0 = time.perf_counter()
@@ -175,6 +185,38 @@ def segment(preset: str, settings: list[str], threads: int) -> None:
                   f" {rec['steps']} steps, {time.perf_counter() - t0:.0f} s")
 
 
+def dambreak(preset: str, x_gate: float, settings: list[str], threads: int,
+             cfl: float | None) -> None:
+    from sph.config import _read_yaml, merge
+
+    path = REPO / "config" / "flume" / "dambreak.yaml"
+    base = merge(_read_yaml(REPO / "config" / "presets" / f"{preset}.yaml", preset),
+                 _read_yaml(path, str(path)))
+    base.pop("preset")
+    for name in settings:
+        cfg = copy.deepcopy(base)
+        cfg["scene"]["x_gate"] = x_gate
+        cfg["numerics"]["shifting"] = _setting(name)
+        if cfl is not None:
+            cfg["numerics"]["cfl"] = cfl
+        cfg["time"]["output_interval"] = 0.5
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "run"
+            rec = run_simulation(validate(cfg), out, progress="none", threads=threads)
+            with xr.open_dataset(out / "frames.nc") as fr:
+                fronts = [(float(t), float(np.nanmax(fr.x.values[k])))
+                          for k, t in enumerate(fr.time.values)]
+                x, z = fr.x.values[-1], fr.z.values[-1]
+        closest, clumped = pair_measures(x, z, cfg["numerics"]["dp"])
+        lim = rec["dt_active_limit_counts"]
+        print(f"dam break, {preset}, x_gate {x_gate} m, {name}: {rec['status']}, front at "
+              f"-0.083 m at {rec.get('event_time', float('nan')):.3f} s, "
+              f"{sum(lim.values())} sub-steps ({lim['density']} density-rate bound), "
+              f"{rec['wall_seconds']:.0f} s; closest pair {closest:.3f} dp, "
+              f"{100 * clumped:.2f} % clumped")
+        print("  front " + ", ".join(f"{t:.1f} s {xf:.4f} m" for t, xf in fronts[1:]))
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="scene", required=True)
@@ -186,7 +228,13 @@ def main() -> None:
     c = sub.add_parser("segment", help="a preset's control segment per setting")
     c.add_argument("--preset", default="coarse")
     c.add_argument("--threads", type=int, default=2)
-    for q in (f, g, c):
+    d = sub.add_parser("dambreak", help="the workflow's dam break at a preset, to the "
+                                        "arrival, per setting")
+    d.add_argument("--preset", default="xcoarse")
+    d.add_argument("--x-gate", type=float, required=True)
+    d.add_argument("--threads", type=int, default=2)
+    d.add_argument("--cfl", type=float, default=None, help="default: the preset's")
+    for q in (f, g, c, d):
         q.add_argument("--settings", nargs="+", default=["off", "lind", "delta-plus"])
     for q in (f, g):
         q.add_argument("--time-stepping", default="acoustic", choices=["acoustic", "dual"])
@@ -196,6 +244,8 @@ def main() -> None:
         film(a.layers, a.t_end, a.settings, a.time_stepping)
     elif a.scene == "flow":
         flow(a.dp, a.settings, a.time_stepping)
+    elif a.scene == "dambreak":
+        dambreak(a.preset, a.x_gate, a.settings, a.threads, a.cfl)
     else:
         segment(a.preset, a.settings, a.threads)
 
