@@ -45,6 +45,10 @@ neighbour pass per step, `sph.integrate.shift_density`), ramped by the same free
 switch, so the density follows the particles it moves. Under ``delta-plus`` the density
 change is counted in full where ``div r >= TFS`` and not at the surface (a surface
 particle's close-pair move is left out of its density, as its kernel is truncated).
+Under ``lind`` the ramp under-counts the bulk too (a disordered lattice has ``div r``
+below 2 there: the sealed channel's +340 ppm, against -21 ppm without it), but ``lind``
+needs it: without it the ``xcoarse`` dam break fails at 0.92 s with a clumped particle
+rarefied to 483 kg/m^3 (README 'Tensile clumping', The density-rate cost).
 
 Without it the shifted particles spread at constant ``sum m/rho``, which two scenes
 with an exact answer show (README 'Known defect', measured 2026-12-18):
