@@ -16,6 +16,10 @@ package. Two scenes:
 * ``dambreak``: the workflow's dam-break file at a preset from a given gate, to the
   front's arrival at -0.083 m: the sub-steps (and how many the density-rate bound set),
   the arrival, the front every 0.5 s, the wall time and the closest pair at the end;
+* ``body``: a finished segment's surge body (run folders: ``frames.nc``, ``run.json``)
+  against the exact steady capped HB film of the body's thickness (`sph.exact`): the
+  ratio of their speeds, and how much deeper a steady film moving at the body's speed
+  would be, at segment-clock times (README 'Convergence');
 * ``segment``: a preset's control segment (after its workflow run:
   ``results/<preset>/runs/control``), restarted from the same dam-break state with each
   setting in the segment only, reduced as the workflow does (`analysis.diagnostics`):
@@ -29,6 +33,7 @@ Usage (from the repository root; one thread, so never two at once)::
         --time-stepping dual --settings delta-plus delta-plus+consistent
     python benchmarks/shifting_volume.py segment --preset coarse \
         --settings lind off delta-plus delta-plus+consistent
+    python benchmarks/shifting_volume.py body results/medium/runs/control
     python benchmarks/shifting_volume.py dambreak --preset coarse --x-gate -1.116 \
         --settings lind delta-plus+consistent delta-plus+consistent-spread
 
@@ -217,6 +222,47 @@ def dambreak(preset: str, x_gate: float, settings: list[str], threads: int,
         print("  front " + ", ".join(f"{t:.1f} s {xf:.4f} m" for t, xf in fronts[1:]))
 
 
+def body(runs: list[str], times: list[float]) -> None:
+    """The surge body's speed against the exact steady capped HB film of its thickness."""
+    import json
+
+    from scipy.optimize import brentq
+
+    from analysis.diagnostics import DiagnosticOptions, write_diagnostics
+    from sph.exact import capped_film_profile
+
+    for run in runs:
+        out = Path(run)
+        diag = out / "diagnostics.nc"
+        ds = (xr.open_dataset(diag) if diag.exists() else
+              write_diagnostics(out / "frames.nc", diag, DiagnosticOptions()))
+        cfg = json.loads((out / "run.json").read_text())["config"]    # resolved
+        ph = cfg["phases"][0]                                            # the surge
+        law = (float(ph["tau_y"]), float(ph["k"]), float(ph["n"]), float(ph["mu_reg"]),
+               float(ph["rho0"]))
+        slope = float(cfg["gravity"]["slope_deg"])
+
+        def film_mean(h, law=law, slope=slope):
+            z = np.linspace(0.0, h, 4001)
+            return float(np.trapezoid(capped_film_profile(z, h, slope, *law), z)) / h
+
+        u, h = ds.surge_velocity, ds.surge_depth
+        t = u["time"].values - float(u["time"].values[0])
+        cells = []
+        for tt in times:
+            k = int(np.argmin(abs(t - tt)))
+            uk, hk = float(u.values[k]), float(h.values[k])
+            if not (np.isfinite(uk) and np.isfinite(hk)):
+                cells.append(f"t = {tt:g} s: -")
+                continue
+            h_eq = brentq(lambda x, uk=uk: film_mean(x) - uk, 1.0001 * law[0] / (
+                law[4] * 9.81 * np.sin(np.radians(slope))), 0.5)
+            cells.append(f"t = {tt:g} s: {uk / film_mean(hk):.2f} x ({1e3 * uk:.1f} against "
+                         f"{1e3 * film_mean(hk):.1f} mm/s), film of that speed "
+                         f"{1e3 * (h_eq - hk):+.2f} mm deeper")
+        print(f"{run}: " + "; ".join(cells))
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = p.add_subparsers(dest="scene", required=True)
@@ -236,6 +282,11 @@ def main() -> None:
     d.add_argument("--cfl", type=float, default=None, help="default: the preset's")
     for q in (f, g, c, d):
         q.add_argument("--settings", nargs="+", default=["off", "lind", "delta-plus"])
+    b = sub.add_parser("body", help="a segment's surge body against the steady film of its "
+                                    "thickness (from a run folder)")
+    b.add_argument("runs", nargs="+", help="run folders with frames.nc and run.json")
+    b.add_argument("--times", type=float, nargs="+", default=[6.0, 8.0, 9.0, 10.0],
+                   help="segment-clock times [s]")
     for q in (f, g):
         q.add_argument("--time-stepping", default="acoustic", choices=["acoustic", "dual"])
     a = p.parse_args()
@@ -246,6 +297,8 @@ def main() -> None:
         flow(a.dp, a.settings, a.time_stepping)
     elif a.scene == "dambreak":
         dambreak(a.preset, a.x_gate, a.settings, a.threads, a.cfl)
+    elif a.scene == "body":
+        body(a.runs, a.times)
     else:
         segment(a.preset, a.settings, a.threads)
 
