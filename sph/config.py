@@ -313,6 +313,13 @@ def _cross_checks(cfg: dict) -> list[str]:
             out.append(f"key 'phases.{i}.rho0': {ph['rho0']} kg/m3 is outside the density "
                        f"guards numerics.rho_min = {num['rho_min']}, rho_max = "
                        f"{num['rho_max']}; allowed: rho_min < rho0 < rho_max")
+    sh = num["shifting"]
+    if sh["spread"] and not (sh["enabled"] and sh["consistent"]):
+        # spread acts on the consistent density change only: without it the key would
+        # do nothing, silently
+        out.append("key 'numerics.shifting.spread': true spreads the consistent density "
+                   "change, which this run does not have; allowed: spread with "
+                   "numerics.shifting.enabled and consistent true, or spread false")
     s = cfg["scene"]
     if num["c0"] == "auto" and s["type"] == "channel" and "expected_velocity" not in num:
         out.append("key 'numerics.c0': auto has no velocity estimate for a 'channel' scene; "

@@ -236,7 +236,7 @@ def spread_shift_density(n, x, z, kind, vol, rho, drs, divr, tfs, nbr, nn, h, pe
 
     The raw change measures the lattice one particle at a time: in a violent flow its
     particle-scale part drives a particle-scale continuity rate of the opposite sign,
-    about 50x the flow's, which the density-rate bound then follows (4-5x the steps of
+    about 50x the flow's, which the density-rate bound then follows (3-5x the steps of
     plain shifting). Spread over the kernel, that part is gone; the pair sum is
     antisymmetric, so ``sum_i V_i s_i`` (the shift's volume change, what keeps a film's
     thickness and a sealed fluid's pressure) is unchanged to rounding. README

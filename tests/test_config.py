@@ -43,6 +43,8 @@ def test_defaults_filled():
     (lambda c: c["numerics"].update(viscosity="magic"), ["numerics.viscosity", "explicit"]),
     (lambda c: c["scene"].pop("depth"), ["missing key", "'depth'", "scene"]),
     (lambda c: c["numerics"].update(rho_min=4000.0), ["numerics.rho_min", "rho_max"]),
+    (lambda c: c["numerics"].update(shifting={"spread": True}),
+     ["numerics.shifting.spread", "consistent true"]),
     # non-finite numbers (YAML .nan, .inf), absurd sizes, lengths against dp
     (lambda c: c["phases"][0].update(tau_y=float("nan")),
      ["phases.0.tau_y", "nan", "finite number >= 0 and <= 1e+06"]),
