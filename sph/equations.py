@@ -42,7 +42,7 @@ from .particles import KIND_FLUID, KIND_WALL
 from .rheology import hb_viscosity, shear_rate_norm
 from .shifting import tensile_weight
 from .viscous_terms import morris_pair, morris_wall_pair, pair_volume, stress_pair
-from .walls import mirror_beta, surface_distance
+from .walls import mirror_beta, surface_distance, surface_point_r2
 
 
 @kernel(parallel=True)
@@ -105,6 +105,8 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
         wall_r2 = 1e300
         wall_d = 1e300
         wall_j = -1
+        guard_r2 = 1e300
+        guard_d = 1e300
         btr = 0.0
         for k in range(nn[i]):
             j = nbr[i, k]
@@ -133,6 +135,13 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
                     wall_r2 = r2
                     wall_j = j
                     wall_d = surface_distance(dx, dz, wnx[j], wnz[j], wd[j])
+                # the wall guard's distance: from the surface of the wall particle whose
+                # surface point is nearest (`sph.walls.surface_point_r2`: at a convex
+                # corner the nearest particle's plane cuts through the fluid)
+                s2 = surface_point_r2(dx, dz, wnx[j], wnz[j], wd[j])
+                if s2 < guard_r2:
+                    guard_r2 = s2
+                    guard_d = surface_distance(dx, dz, wnx[j], wnz[j], wd[j])
             g00 += vj * du * gwx
             g01 += vj * du * gwz
             g10 += vj * dw * gwx
@@ -157,7 +166,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
         gtx[i] = gtxi
         gtz[i] = gtzi
         divr[i] = dv
-        wall_s[i] = wall_d
+        wall_s[i] = guard_d
         if not flow:
             continue
         g00 *= ib

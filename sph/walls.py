@@ -47,3 +47,20 @@ def mirror_beta(dx, dz, wnx, wnz, wd, dp, beta_max):
 def surface_distance(dx, dz, wnx, wnz, wd):
     """Signed distance of a fluid particle from the surface of wall particle ``b``."""
     return dx * wnx + dz * wnz - wd
+
+
+@formula
+def surface_point_r2(dx, dz, wnx, wnz, wd):
+    """Squared distance of a fluid particle from wall particle ``b``'s surface point
+    ``r_b + d_b n_b``, the point of the wall surface in front of ``b``.
+
+    The wall guard measures a particle's distance from the surface of the wall particle
+    whose surface point is nearest, not of the nearest wall particle: at a convex corner
+    (the bed recess's upstream edge) the corner particle's normal is diagonal and its
+    plane, ``surface_distance`` = 0, cuts through the fluid above the floor beside it, so
+    a particle on the floor 1 mm above it, nearer the corner particle than the floor's,
+    read 0.52 dp *behind* the wall (a coarse bed run failed so, 2026-12-22). Along a flat
+    wall both choices give the same distance."""
+    sx = dx - wd * wnx
+    sz = dz - wd * wnz
+    return sx * sx + sz * sz

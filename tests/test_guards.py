@@ -132,3 +132,35 @@ def test_dual_explicit_viscosity_needs_its_bound_too():
         dropped.advance()
     assert dropped.dt_advection_active["acceleration"] == 300
     assert np.abs(dropped.pa.u[dropped.pa.kind == KIND_FLUID]).max() > 1.0
+
+
+@pytest.mark.parametrize("z_dp, through", [(0.265, False), (-0.625, True)])
+def test_wall_guard_at_the_recess_edge(z_dp, through):
+    # the bed recess's upstream edge is a convex corner whose wall particle has a
+    # diagonal normal: a particle on the floor beside it, 0.265 dp above the floor but
+    # nearer the corner particle than the floor's, read 0.50 dp behind its diagonal
+    # plane and stopped a coarse bed run at 9.98 s (2026-12-22). The guard measures from
+    # the wall particle whose surface point is nearest (sph.walls.surface_point_r2):
+    # that particle is 0.265 dp clear; one 0.625 dp under the floor is still caught
+    from pathlib import Path
+
+    from sph.config import load, merge
+    cfg = load(Path(__file__).resolve().parents[1] / "config" / "flume" / "downstream.yaml")
+    cfg = validate(merge(cfg, {"numerics": {"c0": 10.0}, "time": {"t_end": 1e-3}}))
+    run = Run.from_config(cfg)
+    sc = build_scene(run.config["scene"], run.phases, run.numerics)
+    st = Stepper(sc.particles, run.phases, run.numerics, sc.domain)
+    pa, dp = st.pa, run.numerics.dp
+    s = int(np.flatnonzero(pa.kind == KIND_FLUID)[0])      # a reservoir particle
+    pid = int(pa.pid[s])
+    pa.x[s], pa.z[s] = -0.975 * dp, z_dp * dp               # the recess edge is x = 0
+    st.evaluate()                       # (the rebuilt list may reorder the particles)
+    s = int(np.flatnonzero(pa.pid == pid)[0])
+    assert pa.wall_s[s] == pytest.approx(z_dp * dp, abs=1e-9)
+    if through:
+        with pytest.raises(Unstable) as exc:
+            st.check_guards(dt=1e-4)
+        assert exc.value.guard == "particle through a wall"
+        assert exc.value.particle == int(pa.pid[s])
+    else:
+        st.check_guards(dt=1e-4)
