@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import copy
 import csv
+import hashlib
 import json
 import logging
 import math
@@ -203,7 +204,8 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
 # campaign workflow reads its preset's row (config flume.x_gate: calibrated), and
 # `sph calibrate --record TSV --preset NAME` writes it, so no gate is copied by hand.
 TABLE_COLUMNS = ("preset", "x_gate", "t_target_s", "x_target_m", "trial_arrival_s",
-                 "verified_arrival_s", "rounding_uncertainty_s", "dp", "code_version", "date")
+                 "verified_arrival_s", "rounding_uncertainty_s", "dp", "dambreak_digest",
+                 "code_version", "date")
 TABLE_HEADER = """\
 # The flume's gate x_gate per resolution preset, calibrated against the study's dam-break
 # arrival (config/observations.tsv, row dambreak_arrival) by
@@ -212,8 +214,21 @@ TABLE_HEADER = """\
 # preset each run uses (config/config.yaml: flume.x_gate: calibrated; a number there
 # overrides every preset). trial_arrival_s: when the trial run's front reached x_target
 # (from the trial's gate); verified_arrival_s: from the calibrated gate (empty without
-# the verification run); rounding_uncertainty_s: dp / 2 of travel at the front's speed.
+# the verification run); rounding_uncertainty_s: dp / 2 of travel at the front's speed;
+# dambreak_digest: what the gate was calibrated for (the dam break's material, gravity,
+# numerics and flume but its gate; the workflow warns when its preset's differs).
 """
+
+
+def dambreak_digest(config: dict) -> str:
+    """A short digest of what a calibrated gate depends on: the resolved dam-break run
+    file's phases, gravity, numerics and scene, less ``scene.x_gate`` (the front's travel
+    from the gate does not depend on it) and less ``time`` and ``name`` (when it stops and
+    what it writes do not change the front's path)."""
+    scene = {k: v for k, v in config["scene"].items() if k != "x_gate"}
+    key = {"scene": scene, **{k: config[k] for k in ("phases", "gravity", "numerics")}}
+    text = json.dumps(key, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
 def read_calibration_table(path: str | Path) -> dict[str, dict]:
@@ -251,6 +266,20 @@ def calibrated_gate(path: str | Path, preset: str) -> float:
     return rows[preset]["x_gate"]
 
 
+def gate_mismatch(path: str | Path, preset: str, config: dict) -> str | None:
+    """Why ``preset``'s calibrated gate may not fit the dam break ``config`` (resolved run
+    file): its row was calibrated for another material, gravity, flume or numerics (a
+    changed preset, say a shifting scheme, moves the front's arrival); None when the
+    digests agree or the row has none (a row of an older table)."""
+    row = read_calibration_table(path).get(preset)
+    recorded = (row or {}).get("dambreak_digest") or ""
+    if not recorded or recorded == dambreak_digest(config):
+        return None
+    return (f"the x_gate of preset {preset!r} in {path} was calibrated for another dam "
+            "break (its material, gravity, numerics or flume differ from this one's), so "
+            "the front may not arrive when the study's did; recalibrate it")
+
+
 def record_calibration(path: str | Path, preset: str, rec: dict,
                        date: str | None = None) -> None:
     """Write (or replace) ``preset``'s row of the calibration table from a `calibrate`
@@ -273,6 +302,7 @@ def record_calibration(path: str | Path, preset: str, rec: dict,
         "verified_arrival_s": fmt(rec.get("verified_arrival_s")),
         "rounding_uncertainty_s": fmt(rec["rounding_uncertainty_s"]),
         "dp": fmt(float(rec["config"]["numerics"]["dp"])),
+        "dambreak_digest": dambreak_digest(rec["config"]),
         "code_version": rec["code_version"],
         "date": date or datetime.date.today().isoformat()}
     body = "\t".join(TABLE_COLUMNS) + "\n" + "".join(

@@ -19,9 +19,12 @@ from sph.calibrate import (
     arrival_observation,
     calibrated_gate,
     crossing_time,
+    dambreak_digest,
     gate_for_arrival,
+    gate_mismatch,
     read_calibration_table,
     read_observations,
+    record_calibration,
 )
 from sph.cli import main
 
@@ -152,3 +155,32 @@ def test_a_killed_calibration_resumes_and_reuses_its_completed_runs(tmp_path, mo
     cfg2 = load(_dambreak(tmp_path, -1.10))
     calibrate(cfg2, tmp_path / "cal", obs, threads=1, verify=False, resume=True)
     assert calls == [("trial", True), ("trial", True)]  # another gate: run again
+
+
+def test_a_gate_calibrated_for_another_dam_break_is_named(tmp_path):
+    # the row records what its gate was calibrated for (material, gravity, numerics,
+    # flume less the gate): the same dam break from another gate, or with other output
+    # times, matches; another shifting scheme in the preset does not (it moves the
+    # arrival, README 'Gates per preset'); a row without a digest is not judged
+    from sph.config import load
+    cfg = load(_dambreak(tmp_path, -1.26))
+    rec = {"x_gate": -1.2, "trial_arrival_s": 2.3, "rounding_uncertainty_s": 0.05,
+           "code_version": "test", "config": cfg,
+           "observation": {"t_s": 2.4, "x_m": -0.083}}
+    table = tmp_path / "calibration.tsv"
+    record_calibration(table, "smoke", rec)
+    assert read_calibration_table(table)["smoke"]["dambreak_digest"] == dambreak_digest(cfg)
+    assert gate_mismatch(table, "smoke", load(_dambreak(tmp_path, -1.10))) is None
+    later = load(_dambreak(tmp_path, -1.26))
+    later["time"]["output_interval"] = 0.25
+    assert gate_mismatch(table, "smoke", later) is None
+    other = load(_dambreak(tmp_path, -1.26))
+    other["numerics"]["shifting"]["scheme"] = "delta-plus"
+    why = gate_mismatch(table, "smoke", other)
+    assert why is not None and "preset 'smoke'" in why and "recalibrate" in why
+    heavier = load(_dambreak(tmp_path, -1.26))
+    heavier["phases"][0]["tau_y"] = 60.0
+    assert gate_mismatch(table, "smoke", heavier) is not None
+    assert gate_mismatch(table, "coarse", other) is None           # no row: not judged
+    table.write_text(TABLE_HEADER + "preset\tx_gate\nsmoke\t-1.2\n")   # an older table
+    assert gate_mismatch(table, "smoke", other) is None

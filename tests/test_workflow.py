@@ -287,6 +287,24 @@ def test_resolution_auto_resolves_every_bed(tmp_path):
     assert "res=fine" in fine
 
 
+def test_a_gate_calibrated_for_another_dam_break_is_warned_of(tmp_path):
+    # a row whose dam-break digest is not the preset's (its numerics edited since the
+    # calibration): the campaign still runs, with a warning naming the preset and the
+    # rule that recalibrates it; the repository's own table matches its presets
+    from sph.calibrate import TABLE_COLUMNS, TABLE_HEADER
+    f = tmp_path / "calibration.tsv"
+    cells = {"preset": "coarse", "x_gate": "-1.116", "dambreak_digest": "0123456789ab"}
+    f.write_text(TABLE_HEADER + "\t".join(TABLE_COLUMNS) + "\n" +
+                 "\t".join(cells.get(c, "") for c in TABLE_COLUMNS) + "\n")
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={"calibration": str(f)})
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert "warning: the x_gate of preset 'coarse'" in r.stderr
+    assert "results/coarse/calibration/calibration.json" in r.stderr
+    r = snakemake(tmp_path, "-n", "--cores", "2")
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert "warning: the x_gate" not in r.stderr
+
+
 def test_a_preset_without_a_gate_is_refused_with_the_way_to_calibrate(tmp_path):
     r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={
         "resolution": "medium", "calibration": _table(tmp_path, ("coarse",))})

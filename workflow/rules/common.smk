@@ -38,7 +38,7 @@ def repo_path(p):
     return p if p.is_absolute() else REPO / p
 
 
-from sph.calibrate import CalibrationError, calibrated_gate
+from sph.calibrate import CalibrationError, calibrated_gate, gate_mismatch
 
 RES = config["resolution"]
 # `resolution: auto` (and a plan row's `resolution: auto`): the coarsest preset of this
@@ -261,6 +261,13 @@ for _res in dict.fromkeys(res for res, _ in RUNS):
                           f"config/presets/{_res}.yaml; time: dambreak)")
     except ConfigError as exc:
         refuse(exc)
+    # a gate calibrated for another dam break (a preset's numerics edited since): say so
+    if config["flume"].get("x_gate", "calibrated") == "calibrated":
+        _why = gate_mismatch(CALIBRATION_TABLE, _res,
+                             validate_run_file(dambreak_run(_res, trial=True)))
+        if _why:
+            print(f"warning: {_why}: snakemake --cores 2 --force "
+                  f"results/{_res}/calibration/calibration.json", file=sys.stderr)
 # (scene.bed_depth: h_b_mm; phases.1: the config's bed with tau_y_b; time: downstream)
 _RUN_RES = dict((rid, res) for res, rid in reversed(RUNS))
 check_run_files(config["plan"], PLAN.to_dict("records"),
