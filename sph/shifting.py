@@ -65,10 +65,12 @@ With it the film's thickness holds within 0.009 dp and the sealed channel's mean
 density within 360 ppm over 0.9 s (tested, both schemes). The density change sums to
 exactly ``2 rho sum_i V_i dr_i . grad C_i``, negative on any disordered lattice for a
 shift down the gradient (tested); the sealed channel shows that this is the spreading
-the shift really causes. Its costs, which keep it off by default: the density-rate bound
-of eq. A.1 takes over (3.1-3.5x lind's sub-steps in the flume's dam break, 4-5x on
-the sensitivity scene), and a flowing run changes: on the sensitivity scene (0.8 s, dual, CFL 0.2)
-26.4, 26.3 and 31.3 % of the material stays behind the gate at dp 8, 4 and 2 mm against
+the shift really causes. It is off in the solver's default and on, with ``spread``, in
+the campaign's presets since 2026-12-22 (README 'Tensile clumping'). Its costs: the
+density-rate bound of eq. A.1 takes over (3.1-3.5x lind's sub-steps in the flume's dam
+break, 4-5x on the sensitivity scene), and a flowing run changes: on the sensitivity
+scene (0.8 s, dual, CFL 0.2) 26.4, 26.3 and 31.3 % of the material stays behind the
+gate at dp 8, 4 and 2 mm against
 22.6, 23.9 and 24.6 % without it, the front 30-35 mm short at each dp. That scene has no
 exact answer. Shifting off (25.2 % at 2 mm) is no reference, as it fails in shear: the
 sealed channel's mean density jumps 2 % and its peak speed runs 20-34 % fast. The
@@ -81,7 +83,7 @@ continuity rate of the opposite sign, 3e3-1.4e4 kg/m^3/s at the 99th percentile 
 ``xcoarse`` dam break against 80-260 without ``consistent`` (the density's own
 particle-scale scatter about the same, 3-4e-4). Bounding the net rate instead takes
 4.7x fewer sub-steps but moves the dam-break front 15 mm ahead at 2 s (it comes back only
-at a CFL as small as the bound's steps): not done. ``spread`` (off by default) spreads
+at a CFL as small as the bound's steps): not done. ``spread`` (off in the solver's default) spreads
 the change over the kernel, conservatively (`sph.integrate.spread_shift_density`): the
 volume checks hold, the dam break takes 2.0-2.4x fewer sub-steps and its front stays
 within 1-3 mm of the raw form's at ``coarse`` and ``medium``, but on the sensitivity

@@ -3,7 +3,8 @@
 # its state.nc:  sph run config/flume/dambreak.yaml -o results/dambreak
 name: dambreak-segment
 preset: ../presets/coarse.yaml
-scene: {type: flume, bed_depth: 0.0}
+# x_gate: the coarse preset's calibrated gate (config/calibration.tsv)
+scene: {type: flume, x_gate: -1.116, bed_depth: 0.0}
 phases:
   - {name: surge, rho0: 1000.0, tau_y: 58.0, k: 35.0, n: 0.33, mu_reg: 10000.0}
 gravity: {g: 9.81, slope_deg: 20.0}

@@ -4,7 +4,8 @@
 #       --restart-from results/dambreak/state.nc
 name: downstream-h12-t98
 preset: ../presets/coarse.yaml
-scene: {type: flume, bed_depth: 0.012}
+# x_gate: the coarse preset's calibrated gate (config/calibration.tsv)
+scene: {type: flume, x_gate: -1.116, bed_depth: 0.012}
 phases:
   - {name: surge, rho0: 1000.0, tau_y: 58.0, k: 35.0, n: 0.33, mu_reg: 10000.0}
   - {name: bed, rho0: 1000.0, tau_y: 98.0, k: 35.0, n: 0.33, mu_reg: 10000.0}

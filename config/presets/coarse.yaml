@@ -2,7 +2,12 @@
 # Merged under a run file that names it (`preset: ../presets/coarse.yaml`); the run
 # file's own keys win.
 numerics: {dp: 0.004, h_over_dp: 1.3, c0: auto, time_stepping: dual, cfl: 0.6,
-           integrator: pec}
+           integrator: pec,
+           shifting: {scheme: delta-plus, consistent: true, spread: true}}
+# shifting delta-plus + consistent + spread (since 2026-12-22; the solver's own default,
+# and the smoke and paper presets, are lind): no clumped pairs, the film's and a sealed
+# channel's volume kept (README 'Tensile clumping'); x_gate recalibrated for it
+# (config/calibration.tsv).
 # c0: auto (sph/soundspeed.py, README 'Sensitivity campaign'): the solver takes the
 # smallest c0 with Mach <= 0.1 and density variation <= 0.5 % for each segment: about
 # 19 m/s for the dam break, 9-12 m/s for the slow downstream segments (run.json:

@@ -1,6 +1,11 @@
 # Resolution preset "medium": dp = 2 mm (about 20 000 particles in the flume).
 numerics: {dp: 0.002, h_over_dp: 1.3, c0: auto, time_stepping: dual, cfl: 0.6,
-           integrator: pec}
+           integrator: pec,
+           shifting: {scheme: delta-plus, consistent: true, spread: true}}
+# shifting delta-plus + consistent + spread (since 2026-12-22; the solver's own default,
+# and the smoke and paper presets, are lind): no clumped pairs, the film's and a sealed
+# channel's volume kept (README 'Tensile clumping'); x_gate recalibrated for it
+# (config/calibration.tsv).
 # c0: auto (sph/soundspeed.py, README 'Sensitivity campaign'): the solver takes the
 # smallest c0 with Mach <= 0.1 and density variation <= 0.5 % for each segment: about
 # 19 m/s for the dam break, 9-12 m/s for the slow downstream segments (run.json:
