@@ -333,8 +333,9 @@ def test_resume_sets_foreign_or_corrupt_checkpoints_aside(tmp_path, caplog, monk
 def test_study_kernel_size_runs_the_coarse_dambreak(tmp_path):
     # issue 17 item 2: at the study's h/dp = 2.8 the coarse dam break (dp = 4 mm, its own
     # c0: auto) runs 2 s with walls that cannot pull (sph/walls.py; 556 steps, 91 s on 2
-    # threads, 2026-12-18). The sensitivity scene's h/dp = 2.8 pin is in
-    # tests/test_sensitivity.py (dp = 8 mm) and below (dp = 4 mm).
+    # threads, 2026-12-18, lind; passed under the presets' delta-plus + consistent +
+    # spread shifting in 329 s with compilation, 2026-12-22). The sensitivity scene's
+    # h/dp = 2.8 pin is in tests/test_sensitivity.py (dp = 8 mm) and below (dp = 4 mm).
     from sph.config import load, merge
     cfg = load(Path(__file__).resolve().parents[1] / "config" / "flume" / "dambreak.yaml")
     cfg = validate(merge(cfg, {"numerics": {"h_over_dp": 2.8},
