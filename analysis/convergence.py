@@ -11,8 +11,12 @@ number's discretisation error:
   the Richardson estimate ``f_R = f3 + (f3 - f2) / (r^p - 1)`` (Roache 1998; the order is
   only reported where the differences do not change sign, i.e. the sequence is monotone,
   else NaN and ``f_R`` is the finest value with the last difference as its error); the
-  extrapolation takes ``min(p, MAX_ORDER)`` (2, the formal order: a larger observed one
-  comes from a pre-asymptotic coarsest level), the reported order is the observed one;
+  extrapolation takes ``p`` bounded to ``[MIN_ORDER, MAX_ORDER]`` (0.5 to 2: a larger
+  observed order than 2, the formal one, comes from a pre-asymptotic coarsest level; a
+  smaller one than 0.5 means the differences barely shrink, where ``f_R`` runs off to
+  infinity as ``p -> 0``, and the ladder is not in the asymptotic range either: Eça &
+  Hoekstra 2014 trust no observed order below 0.5), the reported order is the observed
+  one; below 0.5 the error estimate is therefore a lower bound, not an estimate;
 * two presets: the order cannot be observed; first order is assumed (``p = 1``: SPH at a
   fixed h/dp is no better than first order at free surfaces and walls, so this is the
   conservative choice), giving ``f_R = f2 + (f2 - f1) / (r - 1)``; with ``r = 2`` the error
@@ -57,6 +61,13 @@ ASSUMED_ORDER = 1.0
 # "too" large), and extrapolating with it would claim an error far below the last
 # difference; capped, as Roache's GCI practice does, the estimate stays conservative
 MAX_ORDER = 2.0
+# the order the extrapolation uses at least. An observed order below it says the
+# differences shrink by less than 1/sqrt(2) per halving of dp: the ladder is not in the
+# asymptotic range (Eça & Hoekstra 2014, J. Comput. Phys. 262, 104, take no observed
+# order below 0.5), and f_R = f3 + d2 / (r^p - 1) would run off to infinity as p -> 0
+# (an order of 0.004 put the control's travel by 4 s at 3.4 m). Extrapolated at 0.5, the
+# error is the least the ladder allows: what the README and the table call a lower bound
+MIN_ORDER = 0.5
 
 
 def front_travel(ds: xr.Dataset, t: float) -> np.ndarray:
@@ -152,7 +163,7 @@ def richardson(f: np.ndarray, dp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     with np.errstate(invalid="ignore", divide="ignore"):
         monotone = (d1 * d2 > 0) & (np.abs(d2) < np.abs(d1))
         p = np.where(monotone, np.log(np.abs(d1) / np.abs(d2)) / math.log(r[0]), np.nan)
-        pe = np.minimum(p, MAX_ORDER)
+        pe = np.clip(p, MIN_ORDER, MAX_ORDER)
         fr = np.where(monotone, f[..., -1] + d2 / (r[0] ** pe - 1.0), f[..., -1])
     # no monotone convergence: the finest value, its error at least the last difference
     exact = d2 == 0
@@ -209,8 +220,10 @@ def convergence(campaigns: dict[str, str | Path], arrivals: dict[str, float] | N
 def error_table(ds: xr.Dataset) -> pd.DataFrame:
     """One row per (quantity, preset): the largest relative error estimate over the runs
     (and thresholds, windows), the run it comes from, the largest absolute error (in the
-    quantity's units: the one to read where a value is near zero), the order used, and
-    how many values it is over."""
+    quantity's units: the one to read where a value is near zero), the median observed
+    order, how many values it is over, and ``lower_bound`` (1 where the largest error's
+    observed order is below `MIN_ORDER` or not observed, so that error is a lower
+    bound)."""
     rows = []
     for q in list(QUANTITIES) + [f"front_travel_{t:g}s" for t in FRONT_TIMES] + \
             ["dambreak_arrival"]:
@@ -228,15 +241,22 @@ def error_table(ds: xr.Dataset) -> pd.DataFrame:
             idx = np.unravel_index(k, v.shape)
             run = str(v["run"].values[idx[0]]) if "run" in v.dims else ""
             o = order.values.ravel()
+            worst_order = float(order.values[idx]) if order.ndim else float(order.values)
             rows.append({"quantity": q, "preset": str(res),
                          "relative_error": float(vals[k]), "worst_run": run,
                          "error_max": float(np.nanmax(ds[f"{q}_error"].sel(
                              resolution=res).values)),
                          "units": ds[q].attrs.get("units", ""),
                          "order": float(np.nanmedian(o)) if np.isfinite(o).any()
-                         else np.nan, "values": int(ok.sum())})
+                         else np.nan, "values": int(ok.sum()),
+                         # the worst value's observed order is below the one the
+                         # extrapolation uses, or there is none (the sequence is not
+                         # monotone, or its differences grow: the last difference stands):
+                         # its error is the least the ladder allows
+                         "lower_bound": int(not worst_order >= MIN_ORDER)})
     return pd.DataFrame(rows, columns=["quantity", "preset", "relative_error", "worst_run",
-                                       "error_max", "units", "order", "values"])
+                                       "error_max", "units", "order", "values",
+                                       "lower_bound"])
 
 
 def write_convergence(campaigns: dict[str, str | Path], out_nc: str | Path,
@@ -261,7 +281,9 @@ def write_error_table(df: pd.DataFrame, path: str | Path, ds: xr.Dataset) -> Non
             f"python -m analysis convergence ({ds.attrs.get('date_created', '')}; presets "
             f"{presets};\n# code "
             f"{ds.attrs.get('code_version', '')}). With two presets the order is assumed "
-            "1 (module docstring).\n")
+            "1 (module docstring);\n# lower_bound 1: the worst value's observed order is below "
+            f"{MIN_ORDER:g} (extrapolated at {MIN_ORDER:g}) or not observed (the last "
+            "difference), so its error is a lower bound.\n")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:

@@ -1,13 +1,21 @@
 """The convergence analysis (analysis/convergence.py) on numbers with a known limit: the
 observed order and Richardson estimate exact for f = f0 + C dp^p, the two-preset
 first-order estimate, the error table and the command line."""
+import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
 import xarray as xr
 
 from analysis.__main__ import main
-from analysis.convergence import QUANTITIES, error_table, estimate, richardson, stack
+from analysis.convergence import (
+    QUANTITIES,
+    error_table,
+    estimate,
+    richardson,
+    stack,
+    write_error_table,
+)
 from analysis.figures.convergence import FIGURE_QUANTITIES, convergence_figure
 
 DP = {"coarse": 0.004, "medium": 0.002, "fine": 0.001}
@@ -30,6 +38,20 @@ def test_an_order_above_the_formal_one_is_reported_but_not_extrapolated_with():
     fr, order = richardson(f, dp)
     assert order == pytest.approx(4.0, rel=1e-12)
     assert fr == pytest.approx(f[2] + (f[2] - f[1]) / 3.0, rel=1e-12)
+
+
+def test_an_order_below_a_half_is_reported_but_extrapolated_at_a_half():
+    # f = 2 + 3 dp^0.2: the differences barely shrink (by 2^-0.2 per halving); the observed
+    # order 0.2 is reported, but extrapolating with it would put the limit 6.5 x the last
+    # difference beyond the finest value (and at infinity as p -> 0): the limit is
+    # extrapolated at analysis.convergence.MIN_ORDER = 0.5, the last difference / 0.414,
+    # nearer than the true limit, so the error it gives is a lower bound
+    dp = np.array([4.0, 2.0, 1.0])
+    f = 2.0 + 3.0 * dp ** 0.2
+    fr, order = richardson(f, dp)
+    assert order == pytest.approx(0.2, rel=1e-12)
+    assert fr == pytest.approx(f[2] + (f[2] - f[1]) / (2 ** 0.5 - 1.0), rel=1e-12)
+    assert abs(f[2] - fr) < abs(f[2] - 2.0)
 
 
 def test_two_presets_assume_first_order():
@@ -95,7 +117,9 @@ def test_two_presets_error_is_twice_the_difference_at_coarse(tmp_path):
     assert row["relative_error"] == pytest.approx(0.1) and row["order"] == 1.0
     assert set(table["preset"]) == {"coarse", "medium"}
     for q in FIGURE_QUANTITIES:
-        assert convergence_figure(ds, q) is not None
+        fig = convergence_figure(ds, q)
+        assert fig is not None
+        plt.close(fig)
 
 
 def test_command_writes_dataset_and_error_table(tmp_path):
@@ -116,3 +140,30 @@ def test_command_writes_dataset_and_error_table(tmp_path):
     assert df.loc[(df["quantity"] == "reach") & (df["preset"] == "fine"),
                   "relative_error"].iloc[0] == pytest.approx(0.1, rel=1e-3)
     assert main(["convergence", paths[0], "-o", str(out)]) == 2     # one preset: refused
+
+
+def test_error_table_flags_a_slowly_converging_number_as_a_lower_bound(tmp_path):
+    # every number goes as base (1 + 0.4 (dp / 4 mm)^0.2) (observed order 0.2): the table
+    # says its errors are lower bounds; first-order data (above) are not flagged
+    ds = estimate(stack({p: fake_campaign(p, 0.4 * 2.0 ** (-0.2 * k)) for k, p in
+                         enumerate(("coarse", "medium", "fine"))}))
+    assert float(ds["reach_order"].sel(run="control")) == pytest.approx(0.2, rel=1e-6)
+    table = error_table(ds)
+    assert (table.loc[table["quantity"] == "reach", "lower_bound"] == 1).all()
+    first = estimate(stack({p: fake_campaign(p, 0.4 * 2.0 ** -k) for k, p in
+                            enumerate(("coarse", "medium", "fine"))}))
+    assert (error_table(first)["lower_bound"] == 0).all()
+    # differences that grow (no observed order): the last difference, a lower bound too
+    grow = estimate(stack({p: fake_campaign(p, s) for p, s in
+                           (("coarse", 0.3), ("medium", 0.2), ("fine", 0.0))}))
+    assert np.isnan(grow["reach_order"]).all()
+    t = error_table(grow)
+    assert (t.loc[t["quantity"] == "reach", "lower_bound"] == 1).all()
+    # the figure's legend says so too
+    fig = convergence_figure(ds, "reach")
+    labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    plt.close(fig)
+    assert labels and all("lower bound" in lab for lab in labels)
+    path = tmp_path / "errors.tsv"
+    write_error_table(table, path, ds)
+    assert "lower_bound 1" in path.read_text()
