@@ -78,14 +78,24 @@ def read_error_table(path: str | Path) -> pd.DataFrame:
 
 def error_columns(df: pd.DataFrame, errors: pd.DataFrame) -> pd.DataFrame:
     """``<q>_error`` for each campaign number ``q`` with an estimate for the run's preset:
-    the relative error of the convergence study times the number (NaN where none)."""
+    the relative error of the convergence study times the number (NaN where none); where
+    the table has ``lower_bound``, ``errors_lower_bound`` names the numbers whose error
+    at the run's preset is only a lower bound (not converged at the study's presets)."""
     rel = {(r.quantity, r.preset): float(r.relative_error) for r in errors.itertuples()}
+    quoted = []
     for q in CAMPAIGN_COLUMNS:
         if q not in df or not any(k[0] == q for k in rel):
             continue
+        quoted.append(q)
         df[f"{q}_error"] = [abs(v) * rel.get((q, res), np.nan) if isinstance(v, float)
                             else np.nan for v, res in zip(df[q], df["resolution"],
                                                           strict=True)]
+    if "lower_bound" in errors:
+        low = {(r.quantity, r.preset) for r in errors.itertuples() if r.lower_bound == 1}
+        df["errors_lower_bound"] = [
+            ", ".join(q for q in quoted if (q, row["resolution"]) in low
+                      and np.isfinite(row[f"{q}_error"]))
+            for _, row in df.iterrows()]
     return df
 
 

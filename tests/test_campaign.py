@@ -136,3 +136,12 @@ def test_run_table_quotes_each_numbers_error_at_its_preset(runs, tmp_path):
     assert df.loc["hb06_tau048", "G_d_error"] == pytest.approx(0.1 * 48.0 / 80.0)
     assert np.isnan(df.loc["hb06_tau048", "Gamma_error"])      # no coarse estimate
     assert "reach_ratio_error" not in df                          # none at all
+    assert "errors_lower_bound" not in df               # the table has no such column
+    # a table whose Gamma error at coarse is a lower bound (not converged): named per run
+    errors.write_text("# test\nquantity\tpreset\trelative_error\tlower_bound\n"
+                      "G_d\tcoarse\t0.1\t0\nGamma\tcoarse\t0.2\t1\n")
+    df = run_table([root / "control" / "run.json"], [root / i / "run.json" for i in ids],
+                   root / "campaign.nc", labels=ids, resolutions=["coarse"] * 3,
+                   errors=errors).set_index("run_id")
+    assert df.loc["hb06_tau048", "errors_lower_bound"] == "Gamma"
+    assert df.loc["dambreak", "errors_lower_bound"] == ""
