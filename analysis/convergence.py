@@ -70,6 +70,13 @@ MAX_ORDER = 2.0
 MIN_ORDER = 0.5
 
 
+def is_lower_bound(order: float) -> bool:
+    """Whether an error estimated at this observed order is only a lower bound: the order
+    is below `MIN_ORDER`, or none was observed (NaN: the sequence is not monotone, or its
+    differences grow, and the last difference stands). Two presets' assumed order is not."""
+    return not order >= MIN_ORDER
+
+
 def front_travel(ds: xr.Dataset, t: float) -> np.ndarray:
     """Each run's combined front ``x_front_flow`` at segment time ``t`` less its position
     at t = 0 (linear between frames; NaN where the run has no frame that late)."""
@@ -249,11 +256,7 @@ def error_table(ds: xr.Dataset) -> pd.DataFrame:
                          "units": ds[q].attrs.get("units", ""),
                          "order": float(np.nanmedian(o)) if np.isfinite(o).any()
                          else np.nan, "values": int(ok.sum()),
-                         # the worst value's observed order is below the one the
-                         # extrapolation uses, or there is none (the sequence is not
-                         # monotone, or its differences grow: the last difference stands):
-                         # its error is the least the ladder allows
-                         "lower_bound": int(not worst_order >= MIN_ORDER)})
+                         "lower_bound": int(is_lower_bound(worst_order))})
     return pd.DataFrame(rows, columns=["quantity", "preset", "relative_error", "worst_run",
                                        "error_max", "units", "order", "values",
                                        "lower_bound"])

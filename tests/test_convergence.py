@@ -42,7 +42,7 @@ def test_an_order_above_the_formal_one_is_reported_but_not_extrapolated_with():
 
 def test_an_order_below_a_half_is_reported_but_extrapolated_at_a_half():
     # f = 2 + 3 dp^0.2: the differences barely shrink (by 2^-0.2 per halving); the observed
-    # order 0.2 is reported, but extrapolating with it would put the limit 6.5 x the last
+    # order 0.2 is reported, but extrapolating with it would put the limit 6.7 x the last
     # difference beyond the finest value (and at infinity as p -> 0): the limit is
     # extrapolated at analysis.convergence.MIN_ORDER = 0.5, the last difference / 0.414,
     # nearer than the true limit, so the error it gives is a lower bound

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..convergence import MIN_ORDER
+from ..convergence import is_lower_bound
 from . import colours, new_figure, no_data, save_figure
 
 # the figure per quantity (file stem = the quantity's name)
@@ -19,10 +19,10 @@ FIGURE_QUANTITIES = ("h_s", "U_s", "tau_interface", "G_d", "Gamma", "reach", "re
 FRONTS = ("front_travel_2s", "front_travel_4s", "front_travel_8s", "front_travel_10s")
 
 
-def _bound(ds: xr.Dataset, order: float) -> str:
-    """The legend's note where a line's error bars are lower bounds (three or more presets
-    and an observed order below MIN_ORDER, or none: analysis/convergence.py)."""
-    if ds.sizes["resolution"] < 3 or order >= MIN_ORDER:
+def _bound(order: float) -> str:
+    """The legend's note where a line's error bars are lower bounds
+    (`analysis.convergence.is_lower_bound`)."""
+    if not is_lower_bound(order):
         return ""
     return (f" (p {order:.2g}: bars a lower bound)" if np.isfinite(order)
             else " (no order: bars a lower bound)")
@@ -38,7 +38,7 @@ def _series(ds: xr.Dataset, q: str):
         fr = ds[f"{q}_richardson"].sel(run=r) if r is not None else ds[f"{q}_richardson"]
         p = ds[f"{q}_order"].sel(run=r) if r is not None else ds[f"{q}_order"]
         if not extra:
-            yield ((str(r) if r is not None else q) + _bound(ds, float(p)), v.values,
+            yield ((str(r) if r is not None else q) + _bound(float(p)), v.values,
                    float(fr))
             continue
         stacked = v.stack(line=extra).transpose("line", "resolution")
@@ -46,7 +46,7 @@ def _series(ds: xr.Dataset, q: str):
         for k, idx in enumerate(stacked["line"].values):
             idx = idx if isinstance(idx, tuple) else (idx,)
             tag = ", ".join(f"{d} {float(i):g}" for d, i in zip(extra, idx, strict=True))
-            yield (f"{r}, {tag}" + _bound(ds, float(ps.values[k])), stacked.values[k],
+            yield (f"{r}, {tag}" + _bound(float(ps.values[k])), stacked.values[k],
                    float(frs.values[k]))
 
 
