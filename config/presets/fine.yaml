@@ -10,11 +10,12 @@ numerics: {dp: 0.001, h_over_dp: 1.3, c0: auto, time_stepping: dual, cfl: 0.6,
 # and the smoke and paper presets, are lind): no clumped pairs, the film's and a sealed
 # channel's volume kept (README 'Tensile clumping'); x_gate recalibrated for it
 # (config/calibration.tsv).
-# Cost (measured 2026-12-18, 2 threads, the first 0.3 s of the dam break, compilation
-# excluded): 10.6 x medium's (794.8 s against 75.0 s: 3.5 x the particles, 2.0 x the
-# advection and acoustic steps, 13.6 CG iterations per solve against 11.7). By that
-# ratio the dam break takes about 3-4 h on 2 cores, its calibration (trial and
-# verification) 6-8 h, and a 10 s downstream segment about 2.4 h on one thread (10.6 x
-# medium's 13.5 min; not measured): a cluster or GPU (backend: cuda) job. Its gate needs
+# Cost (measured 2026-12-22, 2 threads, the dam break's first 0.1 s, one after the other
+# with medium's, nothing else running): 10.2 x medium's (618.7 s against 60.9 s: 3.5 x the
+# particles, 1.9 x the advection and 2.25 x the acoustic steps, 16.4 CG iterations per
+# solve against 15.1; under lind 10.6 x over the first 0.3 s, 2026-12-18). By that ratio
+# the dam break takes about 2.4 h on 2 cores, its calibration (trial and verification)
+# about 5 h, and a 10 s downstream segment 4.6-7.1 h on one thread (10.2 x medium's
+# 27-42 min; not measured): a cluster or GPU (backend: cuda) job. Its gate needs
 # a calibration (config/calibration.tsv) first; `sph calibrate --resume` and the
 # workflow's calibrate rule go on after a kill.

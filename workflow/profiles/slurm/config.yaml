@@ -31,14 +31,16 @@ show-failed-logs: true
 # every job gets its own preset's time limit).
 #
 # Costs, measured on a 2-core workstation (README "Costs" and "Time stepping",
-# dual time stepping): preset `coarse` (dp = 4 mm, about 5 000 particles): the
-# dam break 70 s with 2 threads; a 10 s downstream segment 3.1-4.6 min on 1 thread (the
-# main job's six, 2026-12-17);
-# `medium` (dp = 2 mm, 16 000 particles): the dam break about 22 min with 2 threads, the
-# control's 10 s 13.5 min on 1 thread (2026-12-18; beds 1.2-1.5 x by coarse's ratio);
+# dual time stepping, the presets' delta-plus + consistent + spread shifting, 2026-12-22):
+# preset `coarse` (dp = 4 mm, about 5 000 particles): the dam break 2.1-2.6 min with 2
+# threads; a 10 s downstream segment 3.8-5.9 min on 1 thread (five of the main job's seven;
+# the other two took 12 and 18 min with the same step counts: a loaded host);
+# `medium` (dp = 2 mm, 16 000 particles): the dam break 14.3 min with 2 threads, the
+# control's 10 s 27 min and the beds' 33-42 min on 1 thread (the convergence target);
 # `fine` (dp = 1 mm, 58 000 particles in the dam break; resolution: auto's preset for 3-5
-# mm beds) not run: 10.6 x medium in the dam break's first 0.3 s (measured 2026-12-18),
-# so the dam break about 3-4 h with 2 threads and a 10 s segment 2.4-3.6 h on 1 thread;
+# mm beds) not run: 10.2 x medium in the dam break's first 0.1 s (measured 2026-12-22;
+# 10.6 x over 0.3 s under lind, 2026-12-18), so the dam break about 2.4 h with 2 threads
+# and a 10 s segment 4.6-7.1 h on 1 thread;
 # `paper` (dp = 0.5 mm, h/dp = 2.8, about 200 000 particles) far more (a GPU job; not
 # measured on CPUs). `smoke` (CI): the dam break 1-2 min, a 0.05 s downstream segment
 # seconds. The runtimes requested are these times x 3 (slower cores, busy nodes), per
@@ -72,7 +74,7 @@ set-resources:
   dambreak:
     cpus_per_task: 2
     mem_mb: 4000
-    # smoke/coarse 10 min (measured 1-2 min); medium 60 (about 22); fine 720 (3-4 h,
+    # smoke/coarse 10 min (measured 1-3 min); medium 60 (14.3); fine 720 (about 2.4 h,
     # from the measured ratio); paper 2880 (measure first)
     runtime: "{'smoke': 10, 'coarse': 10, 'medium': 60, 'fine': 720}.get(wildcards.res, 2880) * attempt"
   calibrate:
@@ -84,10 +86,10 @@ set-resources:
     cpus_per_task: 2
     mem_mb: 4000
     # slurm_partition: "gpu"         # the site's GPU partition, for backend=cuda
-    # smoke: 10 min; coarse: 15 (measured about 3-5); medium: 120 (about 14-20); fine: 960
-    # (2.4-3.6 h on 1 thread, from the measured ratio); paper: 2880 (2 days, a common partition limit; a run that
+    # smoke: 10 min; coarse: 20 (measured 3.8-5.9); medium: 150 (27-42); fine: 1440
+    # (4.6-7.1 h on 1 thread, from the measured ratio); paper: 2880 (2 days, a common partition limit; a run that
     # needs longer goes on from its checkpoint on each retry)
-    runtime: "{'smoke': 10, 'coarse': 15, 'medium': 120, 'fine': 960}.get(wildcards.res, 2880) * attempt"
+    runtime: "{'smoke': 10, 'coarse': 20, 'medium': 150, 'fine': 1440}.get(wildcards.res, 2880) * attempt"
   diagnostics:
     cpus_per_task: 1
     mem_mb: 4000

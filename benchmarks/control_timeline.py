@@ -1,0 +1,203 @@
+"""The control surge against the study's timeline under each choice of issue 17 item 4.
+
+A research measurement (README *The flume*, "The control against the study's
+timeline"), not part of the package. From a preset's workflow run files (the dam break
+``results/<preset>/dambreak-*/run.yaml`` and the control ``results/<preset>/runs/control/
+run.yaml``, which carry the preset's numerics written out) it runs, each with the
+present code:
+
+* ``base``: the dam break from the preset's gate, then the control's 10 s from its state;
+* segment-only changes, restarted from the ``base`` dam-break state: ``wall_beta_max_1``
+  (the wall mirror factor capped at 1: the wall particles at the wall's velocity, a
+  weaker no-slip), ``c0_20`` (a fixed c0 = 20 m/s instead of ``auto``), ``regenerated_F``
+  for F = 1, 1.5, 2 (the study's rebuilt surge: rest density, no stress, F x the mean
+  velocity; ``restart.surge: regenerated``);
+* ``mu_reg_1e3``: both segments with ``mu_reg`` = 1e3 Pa s instead of the study's 1e4
+  (its own dam break from the same gate);
+* ``reservoir_L``: the reservoir ``L`` m long at the fixed 0.05 m^2, its gate calibrated by
+  ``sph calibrate`` (trial and verification dam breaks), then the control from the
+  verification run's state.
+
+Each control is reduced as the workflow does (``python -m analysis diagnostics``) and
+held against the study's timeline (`analysis.timeline`, ``config/observations.tsv``).
+It prints one line per variant: the gate, the dam break's arrival at -0.083 m, the
+front's speed there, the control's front at t = 2, 4, 8, 10 s on the segment clock, its
+travel against the study's at t = 2, 4, 8 s, h_s, U_s, and the segments' steps and wall
+seconds; and writes them to ``OUT/timeline.tsv``.
+
+Dam breaks and calibrations run one after the other on ``--threads`` threads; then the
+controls run two at a time on one thread each (the workflow's `downstream` jobs do the
+same), so never time anything else beside it. Usage (from the repository root)::
+
+    python benchmarks/control_timeline.py --preset coarse --out /tmp/item4
+    python benchmarks/control_timeline.py --preset coarse --out /tmp/item4 \
+        --variants base reservoir_0.32
+
+Finished runs in OUT (a ``run.json`` that says ``completed``) are reused, so a killed
+measurement goes on where it stopped.
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import glob
+import json
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+from analysis.timeline import read_timeline  # noqa: E402
+
+# name: (dam break changes or None for the base dam break, calibrate the gate?,
+#        segment changes); the changes are merged into the run files' dicts
+VARIANTS: dict[str, tuple[dict | None, bool, dict]] = {
+    "base": (None, False, {}),
+    "wall_beta_max_1": (None, False, {"numerics": {"wall_beta_max": 1.0}}),
+    "c0_20": (None, False, {"numerics": {"c0": 20.0}}),
+    "regenerated_1": (None, False, {"restart": {"surge": "regenerated", "velocity_factor": 1.0}}),
+    "regenerated_1.5": (None, False,
+                        {"restart": {"surge": "regenerated", "velocity_factor": 1.5}}),
+    "regenerated_2": (None, False, {"restart": {"surge": "regenerated", "velocity_factor": 2.0}}),
+    "mu_reg_1e3": ({"phases": {"mu_reg": 1e3}}, False, {"phases": {"mu_reg": 1e3}}),
+    "reservoir_0.25": ({"scene": {"reservoir_length": 0.25}}, True,
+                       {"scene": {"reservoir_length": 0.25}}),
+    "reservoir_0.32": ({"scene": {"reservoir_length": 0.32}}, True,
+                       {"scene": {"reservoir_length": 0.32}}),
+    "reservoir_0.5": ({"scene": {"reservoir_length": 0.5}}, True,
+                      {"scene": {"reservoir_length": 0.5}}),
+}
+TIMES = (2.0, 4.0, 8.0, 10.0)
+
+
+def _merge(run: dict, changes: dict) -> dict:
+    """The run file with ``changes`` merged in; a ``phases`` change applies to every phase."""
+    out = copy.deepcopy(run)
+    for key, val in changes.items():
+        if key == "phases":
+            for ph in out["phases"]:
+                ph.update(val)
+        else:
+            out[key] = {**out.get(key, {}), **val}
+    return out
+
+
+def _completed(run_dir: Path) -> bool:
+    rj = run_dir / "run.json"
+    return rj.exists() and json.loads(rj.read_text()).get("status") == "completed"
+
+
+def _sph(args: list[str], log: Path) -> None:
+    with open(log, "w") as fh:
+        subprocess.run(["sph", *args, "--progress", "none"], check=True, stdout=fh,
+                       stderr=subprocess.STDOUT)
+
+
+def _dambreak(name: str, run: dict, calibrate: bool, out: Path, threads: int) -> tuple[Path, dict]:
+    """Run (or calibrate) one dam break; its state file and a record of it."""
+    folder = out / f"dambreak_{name}"
+    folder.mkdir(parents=True, exist_ok=True)
+    run_file = folder / "dambreak.yaml"
+    run_file.write_text(yaml.safe_dump(run, sort_keys=False))
+    if calibrate:
+        if not (folder / "calibration.json").exists():
+            _sph(["calibrate", str(run_file), "-o", str(folder), "--threads", str(threads),
+                  "--resume"], folder / "log.txt")
+        cal = json.loads((folder / "calibration.json").read_text())
+        rj = json.loads((folder / "verify" / "run.json").read_text())
+        rec = {"x_gate": cal["x_gate"], "arrival_s": cal["verified_arrival_s"],
+               "front_speed_m_s": cal["front_speed_at_target_m_per_s"],
+               "dambreak_wall_s": cal["trial_wall_seconds"] + rj["wall_seconds"]}
+        return folder / "verify" / "state.nc", rec
+    if not _completed(folder / "run"):
+        _sph(["run", str(run_file), "-o", str(folder / "run"), "--threads", str(threads)],
+             folder / "log.txt")
+    rj = json.loads((folder / "run" / "run.json").read_text())
+    rec = {"x_gate": run["scene"]["x_gate"], "arrival_s": rj["time"],
+           "front_speed_m_s": np.nan, "dambreak_wall_s": rj["wall_seconds"]}
+    return folder / "run" / "state.nc", rec
+
+
+def _control(name: str, run: dict, state: Path, out: Path) -> Path:
+    folder = out / f"control_{name}"
+    folder.mkdir(parents=True, exist_ok=True)
+    run_file = folder / "control.yaml"
+    run_file.write_text(yaml.safe_dump(run, sort_keys=False))
+    if not _completed(folder / "run"):
+        _sph(["run", str(run_file), "-o", str(folder / "run"), "--restart-from", str(state),
+              "--threads", "1"], folder / "log.txt")
+    if not (folder / "run" / "diagnostics.nc").exists():
+        subprocess.run([sys.executable, "-m", "analysis", "diagnostics", str(folder / "run")],
+                       check=True, cwd=REPO, stdout=subprocess.DEVNULL)
+    return folder / "run"
+
+
+def _row(name: str, dam: dict, run_dir: Path) -> dict:
+    tl = read_timeline(run_dir / "diagnostics.nc", REPO / "config" / "observations.tsv")
+    rj = json.loads((run_dir / "run.json").read_text())
+    with xr.open_dataset(run_dir / "diagnostics.nc") as ds:
+        ts = ds["t_segment"].values.astype(float)
+        xf = ds["x_front_flow"].values.astype(float)
+        ok = np.isfinite(xf)
+        fronts = np.interp(TIMES, ts[ok], xf[ok])
+        h_s = float(ds["h_s"]) * 1e3 if "h_s" in ds else np.nan
+        u_s = float(ds["U_s"]) * 1e3 if "U_s" in ds else np.nan
+    row = {"variant": name, **dam}
+    row.update({f"front_{t:g}s_m": f for t, f in zip(TIMES, fronts, strict=True)})
+    row.update({f"travel_ratio_{r.t_s:g}s": r.travel_ratio for r in tl.itertuples()})
+    row.update({"h_s_mm": h_s, "U_s_mm_s": u_s, "c0_m_s": rj["sound_speed"]["c0"],
+                "advection_steps": rj["steps"], "acoustic_substeps": rj["acoustic_substeps"],
+                "segment_wall_s": rj["wall_seconds"]})
+    return row
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--preset", default="coarse")
+    p.add_argument("--out", default="/tmp/control_timeline", type=Path)
+    p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    p.add_argument("--threads", type=int, default=2, help="threads of each dam break")
+    a = p.parse_args()
+    dam_files = sorted(glob.glob(str(REPO / f"results/{a.preset}/dambreak-*/run.yaml")))
+    ctrl_file = REPO / f"results/{a.preset}/runs/control/run.yaml"
+    if not dam_files or not ctrl_file.exists():
+        sys.exit(f"no workflow run files of preset {a.preset} in results/: run the workflow "
+                 f"(or its convergence target) at {a.preset} first")
+    dam_run = yaml.safe_load(Path(dam_files[0]).read_text())
+    ctrl_run = yaml.safe_load(ctrl_file.read_text())
+    a.out.mkdir(parents=True, exist_ok=True)
+
+    variants = ["base", *[v for v in a.variants if v != "base"]]
+    dams: dict[str, tuple[Path, dict]] = {}
+    for v in variants:  # the dam breaks, one after the other on all threads
+        dam_changes, calibrate, _ = VARIANTS[v]
+        if v == "base" or dam_changes is not None:
+            dams[v] = _dambreak(v, _merge(dam_run, dam_changes or {}), calibrate, a.out,
+                                a.threads)
+            print(f"dam break {v}: {dams[v][1]}", flush=True)
+
+    def control(v: str) -> Path:
+        dam_changes, _, seg_changes = VARIANTS[v]
+        state, rec = dams[v] if dam_changes is not None else dams["base"]
+        run = _merge(ctrl_run, seg_changes)
+        run["scene"]["x_gate"] = rec["x_gate"]
+        return _control(v, run, state, a.out)
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        run_dirs = dict(zip(variants, pool.map(control, variants), strict=True))
+    rows = [_row(v, (dams.get(v) or dams["base"])[1], run_dirs[v]) for v in variants]
+    table = pd.DataFrame(rows)
+    table.to_csv(a.out / "timeline.tsv", sep="\t", index=False, float_format="%.5g")
+    with pd.option_context("display.width", 250, "display.max_columns", 40):
+        print(table.to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+
+
+if __name__ == "__main__":
+    main()
