@@ -16,6 +16,9 @@ package. Two scenes:
 * ``dambreak``: the workflow's dam-break file at a preset from a given gate, to the
   front's arrival at -0.083 m: the sub-steps (and how many the density-rate bound set),
   the arrival, the front every 0.5 s, the wall time and the closest pair at the end;
+* ``state``: finished dam breaks (their ``frames.nc``): the surge's mean velocity at
+  every frame and, at the event, the thickness of its body and of its head (the
+  ``dambreak`` scene prints the same for its runs);
 * ``body``: a finished segment's surge body (run folders: ``frames.nc``, ``run.json``)
   against the exact steady capped HB film of the body's thickness (`sph.exact`): the
   ratio of their speeds, and how much deeper a steady film moving at the body's speed
@@ -190,6 +193,39 @@ def segment(preset: str, settings: list[str], threads: int) -> None:
                   f" {rec['steps']} steps, {time.perf_counter() - t0:.0f} s")
 
 
+def _surge_state(frames: xr.Dataset, dp: float) -> str:
+    """The dam-break surge at the last frame and its history: the surge's mass-weighted
+    mean velocity along x at every frame [mm/s], and at the last frame the fluid's
+    thickness ``max z - min z + dp`` [mm] averaged over 5 cm bins of the body
+    (-0.60 <= x < -0.25 m) and in the head's bin -0.15 <= x < -0.10 m."""
+    m = frames.mass.values
+    mean_u = [(float(t), 1e3 * float((m * frames.u.values[k]).sum() / m.sum()))
+              for k, t in enumerate(frames.time.values)]
+    x, z = frames.x.values[-1], frames.z.values[-1]
+
+    def thickness(lo: float, hi: float) -> float:
+        edges = np.arange(lo, hi - 1e-9, 0.05)
+        th = [1e3 * (z[s].max() - z[s].min() + dp)
+              for e in edges if (s := (x >= e) & (x < e + 0.05)).any()]
+        return float(np.mean(th)) if th else float("nan")
+
+    return (f"  body {thickness(-0.60, -0.25):.1f} mm, head [-0.15, -0.10) "
+            f"{thickness(-0.15, -0.10):.1f} mm thick; mean u "
+            + ", ".join(f"{t:.2f} s {u:.1f}" for t, u in mean_u[1:]) + " mm/s")
+
+
+def state(frames_files: list[str]) -> None:
+    """`_surge_state` of finished dam breaks (their ``frames.nc``)."""
+    import json
+
+    for f in frames_files:
+        with xr.open_dataset(f) as fr:
+            cfg = json.loads(fr.attrs["run_config"])
+            print(f"{f}: dp {cfg['numerics']['dp']}, shifting "
+                  f"{cfg['numerics']['shifting']['scheme']}, last frame {float(fr.time[-1]):.3f} s")
+            print(_surge_state(fr, cfg["numerics"]["dp"]))
+
+
 def dambreak(preset: str, x_gate: float, settings: list[str], threads: int,
              cfl: float | None) -> None:
     from sph.config import _read_yaml, merge
@@ -212,6 +248,7 @@ def dambreak(preset: str, x_gate: float, settings: list[str], threads: int,
                 fronts = [(float(t), float(np.nanmax(fr.x.values[k])))
                           for k, t in enumerate(fr.time.values)]
                 x, z = fr.x.values[-1], fr.z.values[-1]
+                surge = _surge_state(fr, cfg["numerics"]["dp"])
         closest, clumped = pair_measures(x, z, cfg["numerics"]["dp"])
         lim = rec["dt_active_limit_counts"]
         print(f"dam break, {preset}, x_gate {x_gate} m, {name}: {rec['status']}, front at "
@@ -220,6 +257,7 @@ def dambreak(preset: str, x_gate: float, settings: list[str], threads: int,
               f"{rec['wall_seconds']:.0f} s; closest pair {closest:.3f} dp, "
               f"{100 * clumped:.2f} % clumped")
         print("  front " + ", ".join(f"{t:.1f} s {xf:.4f} m" for t, xf in fronts[1:]))
+        print(surge)
 
 
 def body(runs: list[str], times: list[float]) -> None:
@@ -280,6 +318,9 @@ def main() -> None:
     d.add_argument("--x-gate", type=float, required=True)
     d.add_argument("--threads", type=int, default=2)
     d.add_argument("--cfl", type=float, default=None, help="default: the preset's")
+    e = sub.add_parser("state", help="finished dam breaks' surge at the event (their "
+                                     "frames.nc): thickness of body and head, mean velocity")
+    e.add_argument("frames", nargs="+", help="dam-break frames.nc files")
     for q in (f, g, c, d):
         q.add_argument("--settings", nargs="+", default=["off", "lind", "delta-plus"])
     b = sub.add_parser("body", help="a segment's surge body against the steady film of its "
@@ -297,6 +338,8 @@ def main() -> None:
         flow(a.dp, a.settings, a.time_stepping)
     elif a.scene == "dambreak":
         dambreak(a.preset, a.x_gate, a.settings, a.threads, a.cfl)
+    elif a.scene == "state":
+        state(a.frames)
     elif a.scene == "body":
         body(a.runs, a.times)
     else:
