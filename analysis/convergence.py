@@ -40,6 +40,7 @@ import pandas as pd
 import xarray as xr
 
 from .ncio import provenance, write_dataset
+from .timeline import front_at
 
 # the campaign's numbers whose convergence is measured (those of a bed run are NaN for
 # the control where undefined, e.g. G_d); G_s is exact (no discretisation) and left out
@@ -80,14 +81,10 @@ def is_lower_bound(order: float) -> bool:
 def front_travel(ds: xr.Dataset, t: float) -> np.ndarray:
     """Each run's combined front ``x_front_flow`` at segment time ``t`` less its position
     at t = 0 (linear between frames; NaN where the run has no frame that late)."""
-    out = []
-    for run in ds["run"].values:
-        ts = ds["t_segment"].values.astype(float)
-        xf = ds["x_front_flow"].sel(run=run).values.astype(float)
-        ok = np.isfinite(xf)
-        out.append(float(np.interp(t, ts[ok], xf[ok]) - np.interp(0.0, ts[ok], xf[ok]))
-                   if ok.any() and ts[ok][0] <= 0.0 and t <= ts[ok][-1] else np.nan)
-    return np.array(out)
+    ts = ds["t_segment"].values
+    return np.array([front_at(ts, xf, t) - front_at(ts, xf, 0.0)
+                     for xf in (ds["x_front_flow"].sel(run=run).values
+                                for run in ds["run"].values)])
 
 
 def stack(campaigns: dict[str, xr.Dataset], arrivals: dict[str, float] | None = None

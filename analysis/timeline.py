@@ -18,21 +18,28 @@ import xarray as xr
 from sph.calibrate import read_observations
 
 
+def front_at(t_segment: np.ndarray, x_front: np.ndarray, t: float) -> float:
+    """A front series (``x_front_flow`` against ``t_segment``) at segment time ``t``,
+    linear between frames; NaN where ``t`` is outside its finite frames."""
+    ts, xf = np.asarray(t_segment, float), np.asarray(x_front, float)
+    ok = np.isfinite(xf)
+    ts, xf = ts[ok], xf[ok]
+    return float(np.interp(t, ts, xf)) if ts.size and ts[0] <= t <= ts[-1] else np.nan
+
+
 def control_timeline(diagnostics: xr.Dataset, observations: list[dict]) -> pd.DataFrame:
     """One row per ``control_front`` observation: ``t_s``, ``x_study_m``, ``x_run_m``,
     ``diff_m`` (run - study) and ``travel_ratio`` (run's travel / study's, both from the
     run's front at t = 0 on the segment clock)."""
-    ts = diagnostics["t_segment"].values.astype(float)
-    xf = diagnostics["x_front_flow"].values.astype(float)
-    ok = np.isfinite(xf)
-    ts, xf = ts[ok], xf[ok]
-    x0 = float(np.interp(0.0, ts, xf))
+    ts = diagnostics["t_segment"].values
+    xf = diagnostics["x_front_flow"].values
+    x0 = front_at(ts, xf, 0.0)
     rows = []
     for r in observations:
         if r["quantity"] != "control_front" or r["clock"] != "segment":
             continue
         t = r["t_s"]
-        x = float(np.interp(t, ts, xf)) if ts[0] <= t <= ts[-1] else np.nan
+        x = front_at(ts, xf, t)
         rows.append({"t_s": t, "x_study_m": r["x_m"], "x_run_m": x,
                      "diff_m": x - r["x_m"], "travel_ratio": (x - x0) / (r["x_m"] - x0)})
     if not rows:

@@ -54,7 +54,7 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
-from analysis.timeline import read_timeline  # noqa: E402
+from analysis.timeline import front_at, read_timeline  # noqa: E402
 
 # name: (dam break changes or None for the base dam break, calibrate the gate?,
 #        segment changes); the changes are merged into the run files' dicts
@@ -143,12 +143,9 @@ def _row(name: str, dam: dict, run_dir: Path) -> dict:
     tl = read_timeline(run_dir / "diagnostics.nc", REPO / "config" / "observations.tsv")
     rj = json.loads((run_dir / "run.json").read_text())
     with xr.open_dataset(run_dir / "diagnostics.nc") as ds:
-        ts = ds["t_segment"].values.astype(float)
-        xf = ds["x_front_flow"].values.astype(float)
-        ok = np.isfinite(xf)
-        fronts = np.interp(TIMES, ts[ok], xf[ok])
-        h_s = float(ds["h_s"]) * 1e3 if "h_s" in ds else np.nan
-        u_s = float(ds["U_s"]) * 1e3 if "U_s" in ds else np.nan
+        fronts = [front_at(ds["t_segment"].values, ds["x_front_flow"].values, t)
+                  for t in TIMES]
+        h_s, u_s = 1e3 * float(ds["h_s"]), 1e3 * float(ds["U_s"])
     row = {"variant": name, **dam}
     row.update({f"front_{t:g}s_m": f for t, f in zip(TIMES, fronts, strict=True)})
     row.update({f"travel_ratio_{r.t_s:g}s": r.travel_ratio for r in tl.itertuples()})
