@@ -149,7 +149,7 @@ def gradient_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd,
             gcxi += vj * gwx
             gczi += vj * gwz
             if tensile_r > 0.0:
-                tw = vj * tensile_weight(rij, h, dp, tensile_r)
+                tw = vj * tensile_weight(rij, dp, tensile_r)
                 gtxi += tw * gwx
                 gtzi += tw * gwz
             dv -= vj * f * r2
@@ -347,7 +347,7 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                 gczi += vj * gwz
                 dvi -= vj * f * r2
                 if tensile_r > 0.0:
-                    tw = vj * tensile_weight(rij, h, dp, tensile_r)
+                    tw = vj * tensile_weight(rij, dp, tensile_r)
                     gtxi += tw * gwx
                     gtzi += tw * gwz
             if alpha > 0.0:

@@ -18,7 +18,13 @@ particle at rest is not shifted, so a plug and a resting bed stay put):
   control of Monaghan 2000 applied to the shift), counted only for pairs closer than
   ``r_c`` = ``CLOSE_PAIR`` dp = 0.7 dp: the Wendland gradient vanishes as ``r -> 0``, so
   plain ``grad C`` hardly separates a pair that has come closer than about 0.5 dp; the
-  weight makes such a pair's share 3-4 times its lattice share;
+  weight makes such a pair's share 3-4 times its lattice share. ``W`` in the weight is
+  the kernel of ``h`` = 1.3 dp (``WEIGHT_H_OVER_DP``) at every h/dp: the run's own
+  kernel is flat in its core at the study's h/dp = 2.8, where the weight then hardly
+  grew (1.16 at 0.3 dp against 6.9), pairs closed to 0.004-0.04 dp (6-26 % of the
+  particles clumped in the 4 and 8 mm dam breaks) and at 8 mm a particle was pushed
+  through the floor (2026-12-24, README 'Tensile clumping'); at h/dp 1.3 the two are
+  the same kernel;
 * near the free surface the lattice part (``grad C``) loses ``1 - f`` of its component
   along the surface normal ``n = -grad C / |grad C|`` (Sun et al.'s projection ``(I - n
   n)``, ramped by the same switch), which is all of it: it is ``lind``'s shift; the
@@ -95,16 +101,22 @@ from .kernels import wendland_w
 
 # the close-pair weight acts on pairs closer than this many dp (module docstring)
 CLOSE_PAIR = 0.7
+# the close-pair weight's kernel, h = WEIGHT_H_OVER_DP dp whatever the run's h (module
+# docstring): the default h/dp, at which R = 0.2 and n = 4 were chosen
+WEIGHT_H_OVER_DP = 1.3
 
 
 @formula
-def tensile_weight(r, h, dp, big_r):
+def tensile_weight(r, dp, big_r):
     """``1 + R max((W(r)/W(dp))^4 - (W(r_c)/W(dp))^4, 0)`` with ``r_c = CLOSE_PAIR dp``,
     the delta-plus weight of a pair at distance ``r``: 1 beyond ``r_c``, growing steeply
-    inside it."""
-    w0 = wendland_w(dp, h)
-    q = wendland_w(r, h) / w0
-    qc = wendland_w(CLOSE_PAIR * dp, h) / w0
+    inside it. ``W`` is the kernel of ``h = WEIGHT_H_OVER_DP dp``, not the run's: with
+    the run's own kernel at h/dp 2.8, whose core is flat, the weight of a pair at 0.3 dp
+    would be 1.16 instead of 6.9."""
+    hw = WEIGHT_H_OVER_DP * dp
+    w0 = wendland_w(dp, hw)
+    q = wendland_w(r, hw) / w0
+    qc = wendland_w(CLOSE_PAIR * dp, hw) / w0
     q2 = q * q
     qc2 = qc * qc
     return 1.0 + big_r * max(q2 * q2 - qc2 * qc2, 0.0)

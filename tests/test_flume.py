@@ -345,6 +345,31 @@ def test_study_kernel_size_runs_the_coarse_dambreak(tmp_path):
     assert rec["status"] == "completed", rec.get("failure")
 
 
+def test_study_kernel_size_keeps_pairs_apart_in_the_8_mm_dambreak(tmp_path):
+    # the presets' shifting (delta-plus + consistent + spread) at the study's h/dp = 2.8,
+    # dp = 8 mm (xcoarse, its gate): with the close-pair weight taken from the run's own
+    # kernel, whose core is flat at h/dp 2.8, pairs came within 0.37 dp by 0.24 s and a
+    # particle of one was pushed through the floor at 0.388 s ("particle through a
+    # wall"); with the weight's kernel fixed at h = 1.3 dp (sph/shifting.py) the dam
+    # break reaches -0.083 m with its closest pair 0.54 dp (2026-12-24). 0.6 s, past the
+    # old failure, and the 0.5 dp of issue 17's target
+    from analysis.sensitivity import pair_measures
+    from sph.config import _read_yaml, merge
+    repo = Path(__file__).resolve().parents[1]
+    cfg = merge(_read_yaml(repo / "config" / "presets" / "xcoarse.yaml", "xcoarse"),
+                _read_yaml(repo / "config" / "flume" / "dambreak.yaml", "dambreak"))
+    cfg.pop("preset")
+    cfg = merge(cfg, {"scene": {"x_gate": -1.096}, "numerics": {"h_over_dp": 2.8},
+                      "time": {"t_end": 0.6, "output_interval": 0.2}})
+    cfg["time"].pop("stop_at_front_x")
+    rec = run_simulation(validate(cfg), tmp_path / "db", progress="none", threads=2)
+    assert rec["status"] == "completed", rec.get("failure")
+    with netCDF4.Dataset(tmp_path / "db" / "frames.nc") as fr:
+        closest = min(pair_measures(fr["x"][k].filled(np.nan), fr["z"][k].filled(np.nan),
+                                    0.008)[0] for k in range(len(fr["time"])))
+    assert closest >= 0.5
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("scheme_", ["acoustic", "dual"])
 def test_study_kernel_size_runs_the_sensitivity_scene_at_4_mm(tmp_path, scheme_):

@@ -13,15 +13,15 @@ ARGS = dict(speed=0.1, dt=1e-4, h=H, dp=DP, coef=-10.0, tfs=1.5, clamp=0.1)
 def test_tensile_weight_is_one_beyond_the_close_pair_distance_and_grows_inside_it():
     rc = CLOSE_PAIR * DP
     for r in (DP, 1.3 * DP, rc * 1.0001, 2.1 * H):      # the lattice, beyond the support
-        assert tensile_weight(r, H, DP, 0.2) == 1.0
+        assert tensile_weight(r, DP, 0.2) == 1.0
     # at half the spacing: 1 + R ((W(dp/2)/W(dp))^4 - (W(r_c)/W(dp))^4), a close pair
     # counts 3-4x a lattice one
     q = wendland_w(0.5 * DP, H) / wendland_w(DP, H)
     qc = wendland_w(rc, H) / wendland_w(DP, H)
-    assert tensile_weight(0.5 * DP, H, DP, 0.2) == pytest.approx(1 + 0.2 * (q**4 - qc**4),
+    assert tensile_weight(0.5 * DP, DP, 0.2) == pytest.approx(1 + 0.2 * (q**4 - qc**4),
                                                                  rel=1e-14)
-    assert 3.0 < tensile_weight(0.5 * DP, H, DP, 0.2) < 4.0
-    assert tensile_weight(0.5 * DP, H, DP, 0.0) == 1.0    # R = 0: plain grad C
+    assert 3.0 < tensile_weight(0.5 * DP, DP, 0.2) < 4.0
+    assert tensile_weight(0.5 * DP, DP, 0.0) == 1.0    # R = 0: plain grad C
 
 
 def _shift(g, gt, divr, tangential):
