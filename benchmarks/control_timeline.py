@@ -17,13 +17,17 @@ present code:
 * ``reservoir_L``: the reservoir ``L`` m long at the fixed 0.05 m^2, its gate calibrated by
   ``sph calibrate`` (trial and verification dam breaks), then the control from the
   verification run's state.
+* the study's numerics in both segments, each gate calibrated: ``kernel_2.8`` (h/dp 2.8),
+  ``lind`` (its shifting, the density not following the shift), ``kernel_2.8_lind``
+  (both), ``study_numerics`` (those and c0 25 m/s, symplectic sub-steps at CFL 0.2).
 
 Each control is reduced as the workflow does (``python -m analysis diagnostics``) and
 held against the study's timeline (`analysis.timeline`, ``config/observations.tsv``).
 It prints one line per variant: the gate, the dam break's arrival at -0.083 m, the
 front's speed there, the control's front at t = 2, 4, 8, 10 s on the segment clock, its
-travel against the study's at t = 2, 4, 8 s, h_s, U_s, and the segments' steps and wall
-seconds; and writes them to ``OUT/timeline.tsv``.
+travel against the study's at t = 2, 4, 8 s, h_s, U_s, the control's closest pair [dp]
+and largest clumped share (nearest neighbour within 0.5 dp) over its frames every 1 s,
+and the segments' steps and wall seconds; and writes them to ``OUT/timeline.tsv``.
 
 Dam breaks and calibrations run one after the other on ``--threads`` threads; then the
 controls run two at a time on one thread each (the workflow's `downstream` jobs do the
@@ -54,8 +58,11 @@ import yaml
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+from analysis.sensitivity import pair_measures  # noqa: E402
 from analysis.timeline import front_at, read_timeline  # noqa: E402
 
+_STUDY_KERNEL = {"h_over_dp": 2.8, "shifting": {"scheme": "lind"}}
+_STUDY = {**_STUDY_KERNEL, "c0": 25.0, "cfl": 0.2, "integrator": "symplectic"}
 # name: (dam break changes or None for the base dam break, calibrate the gate?,
 #        segment changes); the changes are merged into the run files' dicts
 VARIANTS: dict[str, tuple[dict | None, bool, dict]] = {
@@ -73,6 +80,16 @@ VARIANTS: dict[str, tuple[dict | None, bool, dict]] = {
                        {"scene": {"reservoir_length": 0.32}}),
     "reservoir_0.5": ({"scene": {"reservoir_length": 0.5}}, True,
                       {"scene": {"reservoir_length": 0.5}}),
+    # the study's kernel size (h/dp 2.8, about 4.6 x the neighbours), with the preset's
+    # shifting and with the study's (lind, the density not following the shift); then
+    # the study's numerics too (c0 25 m/s, symplectic sub-steps at CFL 0.2; dual time
+    # stepping kept);
+    # gates calibrated, since the kernel changes the dam break's front
+    "kernel_2.8": ({"numerics": {"h_over_dp": 2.8}}, True, {"numerics": {"h_over_dp": 2.8}}),
+    "kernel_2.8_lind": ({"numerics": _STUDY_KERNEL}, True, {"numerics": _STUDY_KERNEL}),
+    "lind": ({"numerics": {"shifting": {"scheme": "lind"}}}, True,
+             {"numerics": {"shifting": {"scheme": "lind"}}}),
+    "study_numerics": ({"numerics": _STUDY}, True, {"numerics": _STUDY}),
 }
 TIMES = (2.0, 4.0, 8.0, 10.0)
 
@@ -149,7 +166,12 @@ def _row(name: str, dam: dict, run_dir: Path) -> dict:
     row = {"variant": name, **dam}
     row.update({f"front_{t:g}s_m": f for t, f in zip(TIMES, fronts, strict=True)})
     row.update({f"travel_ratio_{r.t_s:g}s": r.travel_ratio for r in tl.itertuples()})
-    row.update({"h_s_mm": h_s, "U_s_mm_s": u_s, "c0_m_s": rj["sound_speed"]["c0"],
+    with xr.open_dataset(run_dir / "frames.nc") as fr:
+        dp = json.loads(fr.attrs["run_config"])["numerics"]["dp"]
+        closest, clumped = zip(*(pair_measures(fr.x.values[k], fr.z.values[k], dp)
+                                 for k in range(0, fr.sizes["time"], 20)), strict=True)
+    row.update({"h_s_mm": h_s, "U_s_mm_s": u_s, "closest_pair_dp": min(closest),
+                "clumped_max": max(clumped), "c0_m_s": rj["sound_speed"]["c0"],
                 "advection_steps": rj["steps"], "acoustic_substeps": rj["acoustic_substeps"],
                 "segment_wall_s": rj["wall_seconds"]})
     return row

@@ -39,6 +39,13 @@ Usage (from the repository root; one thread, so never two at once)::
     python benchmarks/shifting_volume.py body results/medium/runs/control
     python benchmarks/shifting_volume.py dambreak --preset coarse --x-gate -1.116 \
         --settings lind delta-plus+consistent delta-plus+consistent-spread
+    python benchmarks/shifting_volume.py dambreak --preset coarse --x-gate -1.116 \
+        --settings delta-plus+consistent-spread --set numerics.h_over_dp=2.8 \
+        --output-interval 0.25 --keep /tmp/dambreaks
+
+(``--set KEY=VALUE`` overrides a run-file key for every setting; README *Convergence*,
+What the deceleration depends on, and *Tensile clumping*, At the study's kernel size,
+2026-12-24.)
 
 A setting is ``off``, ``lind`` or ``delta-plus``, with ``+consistent`` for the density
 following the shift, ``+consistent-spread`` for that change spread over the kernel
@@ -226,8 +233,22 @@ def state(frames_files: list[str]) -> None:
             print(_surge_state(fr, cfg["numerics"]["dp"]))
 
 
+def _set_key(cfg: dict, assignment: str) -> str:
+    """Apply one ``--set`` assignment ``a.b.0.c=VALUE`` (VALUE read as YAML, a number
+    index into a list) to a run config in place; return it for the run's label."""
+    key, sep, value = assignment.partition("=")
+    if not sep:
+        raise SystemExit(f"--set {assignment!r}: write KEY=VALUE, e.g. numerics.h_over_dp=2.6")
+    node, parts = cfg, key.split(".")
+    for part in parts[:-1]:
+        node = node[int(part)] if isinstance(node, list) else node.setdefault(part, {})
+    node[parts[-1]] = yaml.safe_load(value)
+    return assignment
+
+
 def dambreak(preset: str, x_gate: float, settings: list[str], threads: int,
-             cfl: float | None) -> None:
+             cfl: float | None, assignments: list[str] | None = None,
+             output_interval: float = 0.5, keep: Path | None = None) -> None:
     from sph.config import _read_yaml, merge
 
     path = REPO / "config" / "flume" / "dambreak.yaml"
@@ -240,9 +261,11 @@ def dambreak(preset: str, x_gate: float, settings: list[str], threads: int,
         cfg["numerics"]["shifting"] = _setting(name)
         if cfl is not None:
             cfg["numerics"]["cfl"] = cfl
-        cfg["time"]["output_interval"] = 0.5
+        label = name + "".join(f" {_set_key(cfg, a)}" for a in assignments or [])
+        cfg["time"]["output_interval"] = output_interval
         with tempfile.TemporaryDirectory() as tmp:
-            out = Path(tmp) / "run"
+            out = (keep / f"{preset}_{label}".replace(" ", "_").replace("=", "-") if keep
+                   else Path(tmp) / "run")
             rec = run_simulation(validate(cfg), out, progress="none", threads=threads)
             with xr.open_dataset(out / "frames.nc") as fr:
                 fronts = [(float(t), float(np.nanmax(fr.x.values[k])))
@@ -251,12 +274,12 @@ def dambreak(preset: str, x_gate: float, settings: list[str], threads: int,
                 surge = _surge_state(fr, cfg["numerics"]["dp"])
         closest, clumped = pair_measures(x, z, cfg["numerics"]["dp"])
         lim = rec["dt_active_limit_counts"]
-        print(f"dam break, {preset}, x_gate {x_gate} m, {name}: {rec['status']}, front at "
+        print(f"dam break, {preset}, x_gate {x_gate} m, {label}: {rec['status']}, front at "
               f"-0.083 m at {rec.get('event_time', float('nan')):.3f} s, "
               f"{sum(lim.values())} sub-steps ({lim['density']} density-rate bound), "
               f"{rec['wall_seconds']:.0f} s; closest pair {closest:.3f} dp, "
               f"{100 * clumped:.2f} % clumped")
-        print("  front " + ", ".join(f"{t:.1f} s {xf:.4f} m" for t, xf in fronts[1:]))
+        print("  front " + ", ".join(f"{t:.2f} s {xf:.4f} m" for t, xf in fronts[1:]))
         print(surge)
 
 
@@ -318,6 +341,12 @@ def main() -> None:
     d.add_argument("--x-gate", type=float, required=True)
     d.add_argument("--threads", type=int, default=2)
     d.add_argument("--cfl", type=float, default=None, help="default: the preset's")
+    d.add_argument("--set", dest="assignments", action="append", default=[],
+                   metavar="KEY=VALUE", help="override a run-file key for every setting, "
+                   "e.g. numerics.h_over_dp=2.6 or phases.0.mu_reg=1e5 (repeatable)")
+    d.add_argument("--output-interval", type=float, default=0.5, help="frames every [s]")
+    d.add_argument("--keep", type=Path, default=None,
+                   help="keep each run's folder under this directory (default: discarded)")
     e = sub.add_parser("state", help="finished dam breaks' surge at the event (their "
                                      "frames.nc): thickness of body and head, mean velocity")
     e.add_argument("frames", nargs="+", help="dam-break frames.nc files")
@@ -337,7 +366,8 @@ def main() -> None:
     elif a.scene == "flow":
         flow(a.dp, a.settings, a.time_stepping)
     elif a.scene == "dambreak":
-        dambreak(a.preset, a.x_gate, a.settings, a.threads, a.cfl)
+        dambreak(a.preset, a.x_gate, a.settings, a.threads, a.cfl, a.assignments,
+                 a.output_interval, a.keep)
     elif a.scene == "state":
         state(a.frames)
     elif a.scene == "body":
