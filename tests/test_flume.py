@@ -353,13 +353,12 @@ def test_study_kernel_size_keeps_pairs_apart_in_the_8_mm_dambreak(tmp_path):
     # wall"); with the weight's kernel fixed at h = 1.3 dp (sph/shifting.py) the dam
     # break reaches -0.083 m with its closest pair 0.54 dp (2026-12-24). 0.6 s, past the
     # old failure, and the 0.5 dp of issue 17's target
+    # (xcoarse is coarse's numerics at dp = 8 mm)
     from analysis.sensitivity import pair_measures
-    from sph.config import _read_yaml, merge
-    repo = Path(__file__).resolve().parents[1]
-    cfg = merge(_read_yaml(repo / "config" / "presets" / "xcoarse.yaml", "xcoarse"),
-                _read_yaml(repo / "config" / "flume" / "dambreak.yaml", "dambreak"))
-    cfg.pop("preset")
-    cfg = merge(cfg, {"scene": {"x_gate": -1.096}, "numerics": {"h_over_dp": 2.8},
+    from sph.config import load, merge
+    cfg = load(Path(__file__).resolve().parents[1] / "config" / "flume" / "dambreak.yaml")
+    cfg = merge(cfg, {"scene": {"x_gate": -1.096},
+                      "numerics": {"dp": 0.008, "h_over_dp": 2.8},
                       "time": {"t_end": 0.6, "output_interval": 0.2}})
     cfg["time"].pop("stop_at_front_x")
     rec = run_simulation(validate(cfg), tmp_path / "db", progress="none", threads=2)

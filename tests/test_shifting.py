@@ -22,6 +22,9 @@ def test_tensile_weight_is_one_beyond_the_close_pair_distance_and_grows_inside_i
                                                                  rel=1e-14)
     assert 3.0 < tensile_weight(0.5 * DP, DP, 0.2) < 4.0
     assert tensile_weight(0.5 * DP, DP, 0.0) == 1.0    # R = 0: plain grad C
+    # the weight's kernel is h = 1.3 dp whatever the run's h (at the study's h/dp 2.8 the
+    # run's flat-cored kernel gave 1.16 at 0.3 dp; sph/shifting.py)
+    assert tensile_weight(0.3 * DP, DP, 0.2) == pytest.approx(6.905, abs=1e-3)
 
 
 def _shift(g, gt, divr, tangential):
