@@ -13,7 +13,10 @@ numerics: {dp: 0.001, h_over_dp: 1.3, c0: auto, time_stepping: dual, cfl: 0.6,
 # Cost (measured 2026-12-22, 2 threads, the dam break's first 0.1 s, one after the other
 # with medium's, nothing else running): 10.2 x medium's (618.7 s against 60.9 s: 3.5 x the
 # particles, 1.9 x the advection and 2.25 x the acoustic steps, 16.4 CG iterations per
-# solve against 15.1; under lind 10.6 x over the first 0.3 s, 2026-12-18). By that ratio
+# solve against 15.1; under lind 10.6 x over the first 0.3 s, 2026-12-18). Measured
+# 2026-12-24 (README 'Convergence', the fourth level): the dam break from medium's gate
+# took 4 909 s to 1.5 s on 2 threads (8.2 x medium's) and 1 428 s more to its arrival at
+# 2.511 s, about 1.8 h; by the first ratio
 # the dam break takes about 2.4 h on 2 cores, its calibration (trial and verification)
 # about 5 h, and a 10 s downstream segment 4.6-7.1 h on one thread (10.2 x medium's
 # 27-42 min; not measured): a cluster or GPU (backend: cuda) job. Its gate needs
