@@ -19,6 +19,9 @@ Pass B, `force_pass`
       negative gradient of a quadratic form in the velocities (`sph.implicit` solves the
       same operator implicitly);
     * optional Monaghan artificial viscosity ``alpha`` (0 in the study);
+    * optional walls' hold ``numerics.wall_hold`` (`sph.walls.wall_hold`): a push along
+      the normal of the wall whose surface point is nearest, on a particle closer to
+      that surface than ``dp/2``;
     * gravity ``(g sin(theta), -g cos(theta))``;
     * continuity ``rho_i sum_j V_j (v_i - v_j) . grad W_ij`` (walls at their own velocity)
       with Fourtakas density diffusion between same-phase fluid pairs,
@@ -42,7 +45,7 @@ from .particles import KIND_FLUID, KIND_WALL
 from .rheology import hb_viscosity, shear_rate_norm
 from .shifting import tensile_weight
 from .viscous_terms import morris_pair, morris_wall_pair, pair_volume, stress_pair
-from .walls import mirror_beta, surface_distance, surface_point_r2
+from .walls import mirror_beta, surface_distance, surface_point_r2, wall_hold
 
 
 @kernel(parallel=True)
@@ -240,7 +243,7 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                h, dp, periodic, lx, gx, gz, c0, gamma, delta, alpha, visc_explicit,
                morris, beta_max, ph_rho0, mu, muw, binv,
                sxx, sxz, szx, szz, cx, cz, ax, az, drho, prior, pax, paz,
-               shift_sums, gcx, gcz, divr, tensile_r, gtx, gtz):
+               shift_sums, gcx, gcz, divr, tensile_r, gtx, gtz, hold):
     """Pass B (see module docstring). Writes ``ax, az, drho`` of fluid rows; with
     ``prior`` the acceleration ``(pax, paz)`` is added (the viscous acceleration frozen
     over an advection step of `sph.integrate`'s dual time stepping), and with
@@ -296,6 +299,9 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
         gtxi = 0.0
         gtzi = 0.0
         dvi = 0.0
+        hold_r2 = 1e300
+        hold_d = 0.0
+        hold_j = -1
         for k in range(nn[i]):
             j = nbr[i, k]
             dx = min_image(xi - x[j], periodic, lx)
@@ -338,6 +344,13 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                     mf = morris_wall_pair(vn, mi, muw[i], beta, f)
                     axi += mf * uij
                     azi += mf * wij
+                if hold > 0.0:
+                    # the wall whose surface point is nearest, as the wall guard's
+                    sr2 = surface_point_r2(dx, dz, wnx[j], wnz[j], wd[j])
+                    if sr2 < hold_r2:
+                        hold_r2 = sr2
+                        hold_j = j
+                        hold_d = surface_distance(dx, dz, wnx[j], wnz[j], wd[j])
             pp = vn * (pi + p[j])
             axi -= pp * gwx
             azi -= pp * gwz
@@ -361,6 +374,10 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
         if visc_explicit:
             axi += (s00 * cx[i] + s01 * cz[i]) * bi
             azi += (s10 * cx[i] + s11 * cz[i]) * bi
+        if hold_j >= 0:
+            a = wall_hold(hold_d, pi, dp, hold)
+            axi += a * wnx[hold_j]
+            azi += a * wnz[hold_j]
         ax[i] = axi / ri + gx
         az[i] = azi / ri + gz
         drho[i] = dri

@@ -506,7 +506,7 @@ class Stepper:
              visc_explicit, self.morris, num.wall_beta_max, ph.rho0,
              pa.mu, pa.muw, pa.binv, *s, pa.cx, pa.cz, pa.ax, pa.az, pa.drho,
              prior, pa.avx, pa.avz, shift_sums, pa.gcx, pa.gcz, pa.divr, self.tensile_r,
-             pa.gtx, pa.gtz)
+             pa.gtx, pa.gtz, num.wall_hold)
         self._stats = self._dt_stats(n)
 
     def evaluate(self) -> None:

@@ -53,6 +53,7 @@ class Numerics:
     shifting: Shifting = Shifting()
     wall_beta_max: float = 2.0
     wall_pressure: str = "clipped"
+    wall_hold: float = 0.0
     neighbour_skin: float = 0.2
     kappa: float = 1e-3
     dt_min: float = 1e-9

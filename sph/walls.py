@@ -31,6 +31,21 @@ unit normal ``n_b`` and its depth ``d_b`` behind the surface.
   DualSPHysics DBC floors the wall particles' density at ``rho0``, i.e. their pressure at
   zero, "to prevent absorption of fluid particles by boundaries"
   (reference-implementation.md, section 5). ``extrapolated`` keeps Adami's value.
+* **Hold** (``numerics.wall_hold``, ``eps``; 0, off, by default; 2 in the `paper`
+  preset): a fluid particle closer than ``dp/2`` to the nearest wall surface (the first
+  row's lattice height, where the mirror above assumes it: ``d_i`` is floored there) is
+  pushed along that wall's normal by ``eps |p_i| (1 - 2 d_i/dp) / dp`` per unit volume,
+  nothing from ``dp/2`` on, so an ordered layer and every run without it are bitwise
+  unchanged. Why: at the study's ``h/dp = 2.8`` the kernel is smooth over the wall's
+  lattice and the pressure force hardly changes as a particle nears the wall (the first
+  row's stiffness 0.37 m/s2 per 0.1 dp on a fresh layer against 6.1 at ``h/dp = 1.3``);
+  the dam break's disorder then left the `xcoarse` control's resting residue sinking
+  into the floor, under the viscous pull of the plug above it, until ``particle through
+  a wall`` at 8.9 s. Particles within ``dp/2`` of the wall also see more of it in their
+  kernel than the mirror is built for, so a sunk row grips the wall harder: with the
+  hold the h/dp 2.8 surge runs faster (README 'Tensile clumping', At the study's kernel
+  size, 2026-12-24, with the measurements and the choice of ``eps``). Scaled by the
+  particle's own pressure, it carries what the wall's pressure carries.
 """
 from ._jit import formula
 
@@ -64,3 +79,15 @@ def surface_point_r2(dx, dz, wnx, wnz, wd):
     sx = dx - wd * wnx
     sz = dz - wd * wnz
     return sx * sx + sz * sz
+
+
+@formula
+def wall_hold(d, p, dp, eps):
+    """The wall's hold on a fluid particle ``d`` from the nearest wall surface, at
+    pressure ``p``: a push along that wall's normal [N m-3; over ``rho``, m s-2] of
+    ``eps |p| (1 - 2 d/dp) / dp`` where ``d < dp/2``, the first fluid row's lattice
+    height, and zero from there on (module docstring)."""
+    s = 1.0 - 2.0 * d / dp
+    if s <= 0.0:
+        return 0.0
+    return eps * abs(p) * s / dp

@@ -62,9 +62,10 @@ CASES = {
     "flume": flume(2, shifting={"consistent": True}, time_stepping="acoustic"),
     # dual time stepping (advection steps of up to 2 h/c0: 10 sub-steps, cheap under the
     # simulator): sub-step damping, the viscous step of an advection step; the
-    # consistent density change spread over the kernel (the acoustic case has it raw)
+    # consistent density change spread over the kernel (the acoustic case has it raw);
+    # the walls' hold (the paper preset's)
     "flume-dual": flume(2, shifting={"consistent": True, "spread": True},
-                        time_stepping="dual", advection_step_max=2.0),
+                        time_stepping="dual", advection_step_max=2.0, wall_hold=2.0),
     "flume-explicit-stress": flume(3, viscosity="explicit", viscous_operator="stress",
                                    time_stepping="acoustic"),
     # delta-plus shifting: the tensile-weighted sums of both passes, the tangential shift

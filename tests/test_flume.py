@@ -370,6 +370,37 @@ def test_study_kernel_size_keeps_pairs_apart_in_the_8_mm_dambreak(tmp_path):
 
 
 @pytest.mark.slow
+def test_study_kernel_size_control_stays_on_the_floor_with_the_wall_hold(tmp_path):
+    # issue 17 item 2: the xcoarse control at h/dp 2.8 (dp 8 mm, the presets' numerics):
+    # without the wall's hold its resting residue sank into the floor and stopped the run
+    # at 8.9 s ('particle through a wall'); with the paper preset's wall_hold (2) in
+    # both segments the dam break reaches -0.083 m and the control runs its 10 s with
+    # every particle at least 0.14 dp above the floor surface (2026-12-24; about 6 min
+    # on 2 threads). The floor is z = 0 all along a flume without a bed; we ask for the
+    # surface itself, which the residue crossed without the hold
+    import yaml
+
+    from sph.config import load, merge
+    root = Path(__file__).resolve().parents[1]
+    hold = yaml.safe_load((root / "config" / "presets" / "paper.yaml").read_text())[
+        "numerics"]["wall_hold"]
+    study = {"scene": {"x_gate": -1.104},
+             "numerics": {"dp": 0.008, "h_over_dp": 2.8, "wall_hold": hold}}
+    dam = merge(load(root / "config" / "flume" / "dambreak.yaml"), study)
+    rec = run_simulation(validate(dam), tmp_path / "db", progress="none", threads=2)
+    assert rec["status"] == "completed", rec.get("failure")
+    ctl = merge(load(root / "config" / "flume" / "downstream.yaml"),
+                {**study, "scene": {"x_gate": -1.104, "bed_depth": 0.0},
+                 "time": {"output_interval": 0.5}})
+    rec = run_simulation(validate(ctl), tmp_path / "ctl", progress="none", threads=2,
+                         restart_from=tmp_path / "db" / "state.nc")
+    assert rec["status"] == "completed", rec.get("failure")
+    with netCDF4.Dataset(tmp_path / "ctl" / "frames.nc") as fr:
+        lowest = min(np.nanmin(fr["z"][k].filled(np.nan)) for k in range(len(fr["time"])))
+    assert lowest > 0.0
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme_", ["acoustic", "dual"])
 def test_study_kernel_size_runs_the_sensitivity_scene_at_4_mm(tmp_path, scheme_):
     # the sensitivity scene (c0 = 10 m/s) at h/dp = 2.8, dp = 4 mm, 0.8 s: with the
