@@ -19,7 +19,10 @@ present code:
   verification run's state.
 * the study's numerics in both segments, each gate calibrated: ``kernel_2.8`` (h/dp 2.8),
   ``lind`` (its shifting, the density not following the shift), ``kernel_2.8_lind``
-  (both), ``study_numerics`` (those and c0 25 m/s, symplectic sub-steps at CFL 0.2).
+  (both), ``study_numerics`` (those and c0 25 m/s, symplectic sub-steps at CFL 0.2);
+* the walls' hold (``numerics.wall_hold`` 2, the ``paper`` preset's) in both segments,
+  each gate calibrated: ``wall_hold_2`` at the preset's kernel, ``kernel_2.8_wall_hold_2``
+  at h/dp 2.8.
 
 Each control is reduced as the workflow does (``python -m analysis diagnostics``) and
 held against the study's timeline (`analysis.timeline`, ``config/observations.tsv``).
@@ -63,6 +66,7 @@ from analysis.timeline import front_at, read_timeline  # noqa: E402
 
 _STUDY_KERNEL = {"h_over_dp": 2.8, "shifting": {"scheme": "lind"}}
 _STUDY = {**_STUDY_KERNEL, "c0": 25.0, "cfl": 0.2, "integrator": "symplectic"}
+_HOLD = {"wall_hold": 2.0}
 # name: (dam break changes or None for the base dam break, calibrate the gate?,
 #        segment changes); the changes are merged into the run files' dicts
 VARIANTS: dict[str, tuple[dict | None, bool, dict]] = {
@@ -90,6 +94,12 @@ VARIANTS: dict[str, tuple[dict | None, bool, dict]] = {
     "lind": ({"numerics": {"shifting": {"scheme": "lind"}}}, True,
              {"numerics": {"shifting": {"scheme": "lind"}}}),
     "study_numerics": ({"numerics": _STUDY}, True, {"numerics": _STUDY}),
+    # the walls' hold on the first fluid row (README *Tensile clumping*, At the study's
+    # kernel size; on in the paper preset), at the preset's kernel and at the study's;
+    # gates calibrated, since the hold speeds the dam break's front
+    "wall_hold_2": ({"numerics": _HOLD}, True, {"numerics": _HOLD}),
+    "kernel_2.8_wall_hold_2": ({"numerics": {"h_over_dp": 2.8, **_HOLD}}, True,
+                               {"numerics": {"h_over_dp": 2.8, **_HOLD}}),
 }
 TIMES = (2.0, 4.0, 8.0, 10.0)
 
