@@ -375,9 +375,9 @@ def test_study_kernel_size_control_stays_on_the_floor_with_the_wall_hold(tmp_pat
     # without the wall's hold its resting residue sank into the floor and stopped the run
     # at 8.9 s ('particle through a wall'); with the paper preset's wall_hold (2) in
     # both segments the dam break reaches -0.083 m and the control runs its 10 s with
-    # every particle at least 0.14 dp above the floor surface (2026-12-24; about 6 min
-    # on 2 threads). The floor is z = 0 all along a flume without a bed; we ask for the
-    # surface itself, which the residue crossed without the hold
+    # every particle at least 0.16 dp above the floor surface (2026-12-24; 25 s on 2
+    # threads with the numba cache warm). The floor is z = 0 all along a flume without a
+    # bed; we ask for the surface itself, which the residue crossed without the hold
     import yaml
 
     from sph.config import load, merge
