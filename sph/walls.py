@@ -45,7 +45,10 @@ unit normal ``n_b`` and its depth ``d_b`` behind the surface.
   kernel than the mirror is built for, so a sunk row grips the wall harder: with the
   hold the h/dp 2.8 surge runs faster (README 'Tensile clumping', At the study's kernel
   size, 2026-12-24, with the measurements and the choice of ``eps``). Scaled by the
-  particle's own pressure, it carries what the wall's pressure carries.
+  particle's own pressure, it carries what the wall's pressure carries. The campaign's
+  presets (h/dp 1.3) keep it off: there it speeds the control by an amount not shown to
+  vanish with dp (U_s +2.1 mm/s at `medium`) and lifts the peak density variation just
+  above c0: auto's 0.5 % (README, same section).
 """
 from ._jit import formula
 
