@@ -283,13 +283,20 @@ def gate_mismatch(path: str | Path, preset: str, config: dict) -> str | None:
 def record_calibration(path: str | Path, preset: str, rec: dict,
                        date: str | None = None) -> None:
     """Write (or replace) ``preset``'s row of the calibration table from a `calibrate`
-    record, atomically; the other presets' rows are kept as they were."""
+    record, atomically; the other presets' rows are kept as they were, and so is the
+    table's comment header (its notes), `TABLE_HEADER` for a new table."""
     import datetime
 
     from .io import atomic_path
 
     path = Path(path)
     rows = read_calibration_table(path) if path.exists() else {}
+    header = TABLE_HEADER
+    if path.exists():
+        lines = path.read_text().splitlines(keepends=True)
+        n = next((k for k, ln in enumerate(lines) if not ln.lstrip().startswith("#")),
+                 len(lines))
+        header = "".join(lines[:n]) or TABLE_HEADER
     obs = rec["observation"]
 
     def fmt(v):
@@ -310,4 +317,4 @@ def record_calibration(path: str | Path, preset: str, rec: dict,
                   for c in TABLE_COLUMNS) + "\n" for _, r in sorted(rows.items()))
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:
-        tmp.write_text(TABLE_HEADER + body)
+        tmp.write_text(header + body)

@@ -184,3 +184,9 @@ def test_a_gate_calibrated_for_another_dam_break_is_named(tmp_path):
     assert gate_mismatch(table, "coarse", other) is None           # no row: not judged
     table.write_text(TABLE_HEADER + "preset\tx_gate\nsmoke\t-1.2\n")   # an older table
     assert gate_mismatch(table, "smoke", other) is None
+    # a new row keeps the table's notes and its other rows
+    table.write_text("# a note of the team's\n" + TABLE_HEADER + "preset\tx_gate\n"
+                     "smoke\t-1.2\n")
+    record_calibration(table, "coarse", rec)
+    assert table.read_text().startswith("# a note of the team's\n" + TABLE_HEADER + "preset")
+    assert read_calibration_table(table)["smoke"]["x_gate"] == -1.2
