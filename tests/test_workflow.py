@@ -305,6 +305,32 @@ def test_a_gate_calibrated_for_another_dam_break_is_warned_of(tmp_path):
     assert "warning: the x_gate" not in r.stderr
 
 
+def test_every_gate_of_the_repository_fits_its_presets_dam_break(tmp_path):
+    # each row of config/calibration.tsv with a digest was calibrated for the dam break
+    # its preset runs now: an edited preset, or a new numerics key that enters every
+    # resolved run file (numerics.wall_hold did, 2026-12-24), fails here rather than as a
+    # warning in a user's campaign; the convergence target's presets are checked too,
+    # the stale row of one of them warned of
+    from sph.calibrate import read_calibration_table
+    table = REPO / "config" / "calibration.tsv"
+    presets = sorted(p for p, r in read_calibration_table(table).items()
+                     if r.get("dambreak_digest"))
+    assert {"xcoarse", "coarse", "medium", "fine"} <= set(presets)
+    conv = {"plan": "config/plans/convergence.tsv", "presets": presets}
+    r = snakemake(tmp_path, "-n", "--cores", "2", "convergence",
+                  extra_config={"convergence": conv})
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert "warning: the x_gate" not in r.stderr
+    stale = tmp_path / "calibration.tsv"
+    stale.write_text(table.read_text().replace(
+        read_calibration_table(table)["medium"]["dambreak_digest"], "0123456789ab"))
+    r = snakemake(tmp_path, "-n", "--cores", "2", "convergence",
+                  extra_config={"convergence": conv, "calibration": str(stale)})
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert "warning: the x_gate of preset 'medium'" in r.stderr
+    assert r.stderr.count("warning: the x_gate") == 1
+
+
 def test_a_preset_without_a_gate_is_refused_with_the_way_to_calibrate(tmp_path):
     r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={
         "resolution": "medium", "calibration": _table(tmp_path, ("coarse",))})

@@ -254,6 +254,17 @@ def check_run_files(plan_file, rows, run_file):
         refuse(ConfigError(f"plan {plan_file}", problems, "plan (its run files)"))
 
 
+def warn_of_gate_mismatch(res):
+    """Warn when preset ``res``'s calibrated gate was calibrated for another dam break
+    (its numerics edited since, or a new numerics key): `sph.calibrate.gate_mismatch`."""
+    if config["flume"].get("x_gate", "calibrated") == "calibrated":
+        why = gate_mismatch(CALIBRATION_TABLE, res,
+                            validate_run_file(dambreak_run(res, trial=True)))
+        if why:
+            print(f"warning: {why}: snakemake --cores 2 --force "
+                  f"results/{res}/calibration/calibration.json", file=sys.stderr)
+
+
 for _res in dict.fromkeys(res for res, _ in RUNS):
     try:
         validate_run_file(dambreak_run(_res), "the dam-break segment's run file (scene: the "
@@ -261,13 +272,12 @@ for _res in dict.fromkeys(res for res, _ in RUNS):
                           f"config/presets/{_res}.yaml; time: dambreak)")
     except ConfigError as exc:
         refuse(exc)
-    # a gate calibrated for another dam break (a preset's numerics edited since): say so
-    if config["flume"].get("x_gate", "calibrated") == "calibrated":
-        _why = gate_mismatch(CALIBRATION_TABLE, _res,
-                             validate_run_file(dambreak_run(_res, trial=True)))
-        if _why:
-            print(f"warning: {_why}: snakemake --cores 2 --force "
-                  f"results/{_res}/calibration/calibration.json", file=sys.stderr)
+    warn_of_gate_mismatch(_res)
+# the convergence target's presets too (one without a gate is refused only when the
+# target is built, by its dam break's run file; gate_mismatch: None without a row)
+for _res in dict.fromkeys(CONV_PRESETS):
+    if _res not in {res for res, _ in RUNS}:
+        warn_of_gate_mismatch(_res)
 # (scene.bed_depth: h_b_mm; phases.1: the config's bed with tau_y_b; time: downstream)
 _RUN_RES = dict((rid, res) for res, rid in reversed(RUNS))
 check_run_files(config["plan"], PLAN.to_dict("records"),
