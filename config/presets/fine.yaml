@@ -16,9 +16,10 @@ numerics: {dp: 0.001, h_over_dp: 1.3, c0: auto, time_stepping: dual, cfl: 0.6,
 # solve against 15.1; under lind 10.6 x over the first 0.3 s, 2026-12-18). Measured
 # 2026-12-24 (README 'Convergence', the fourth level): the dam break from medium's gate
 # took 4 909 s to 1.5 s on 2 threads (8.2 x medium's) and 1 428 s more to its arrival at
-# 2.511 s, about 1.8 h; by the first ratio
-# the dam break takes about 2.4 h on 2 cores, its calibration (trial and verification)
-# about 5 h, and a 10 s downstream segment 4.6-7.1 h on one thread (10.2 x medium's
-# 27-42 min; not measured): a cluster or GPU (backend: cuda) job. Its gate needs
-# a calibration (config/calibration.tsv) first; `sph calibrate --resume` and the
-# workflow's calibrate rule go on after a kill.
+# 2.511 s, about 1.8 h; in the afternoon, from its own gate, 58 min to its arrival.
+# A 10 s downstream segment is 4.6-7.1 h on one thread by the first ratio (10.2 x
+# medium's 27-42 min; not measured): a cluster or GPU (backend: cuda) job. Its gate,
+# x_gate -1.113 m (config/calibration.tsv, 2026-12-24: the calibration's trial from
+# that gate arrived at 2.395 s in 64 min on 2 threads, the workflow's dam break at
+# 2.397 s); `sph calibrate --resume` and the workflow's calibrate rule go on after a
+# kill.
