@@ -230,7 +230,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("-o", "--output", required=True, metavar="OUTDIR", help="output folder")
     r.add_argument("--resume", action="store_true",
                    help="continue from OUTDIR/checkpoint.nc of a killed run; one of another "
-                   "run file or code version, or a corrupt one, is renamed "
+                   "run file or of another sph source (a commit to the README or the "
+                   "workflow alone keeps it), or a corrupt one, is renamed "
                    "checkpoint.stale-<UTC time>.nc and the run starts afresh")
     r.add_argument("--restart-from", metavar="STATE", default=None,
                    help="continue from STATE (a state.nc of a finished run of the same "

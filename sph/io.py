@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import functools
+import hashlib
 import json
 import os
 import shutil
@@ -91,6 +93,23 @@ def code_version() -> str:
     return __version__
 
 
+@functools.lru_cache(maxsize=1)
+def source_digest() -> str:
+    """SHA-256 (16 hex digits) of the ``sph`` package's files (its Python source and
+    schema; caches left out).
+
+    A checkpoint's numbers depend on its run file and on this source, not on the rest of
+    the checkout: a commit that changes only the README or the workflow changes
+    `code_version` but not this, and a long run may then resume over it.
+    """
+    here = Path(__file__).resolve().parent
+    h = hashlib.sha256()
+    for f in sorted(here.rglob("*")):
+        if f.is_file() and "__pycache__" not in f.parts and f.suffix != ".pyc":
+            h.update(f.relative_to(here).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:16]
+
+
 def global_attrs(config: dict, title: str) -> dict:
     now = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
     return {
@@ -98,6 +117,7 @@ def global_attrs(config: dict, title: str) -> dict:
         "title": title,
         "source": f"sph {code_version()}",
         "code_version": code_version(),
+        "source_digest": source_digest(),
         "history": f"{now} created by sph run",
         "date_created": now,
         "run_config": json.dumps(config, sort_keys=True),

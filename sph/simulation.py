@@ -9,7 +9,10 @@ status ``failed``, the guard, the time and the particle in ``run.json``; ``state
 then holds the last good state (the latest frame's) and ``frames.nc`` the frames up to
 it; a guard that trips on the initial state (in the stepper's first check) gives the
 same three files with the one initial frame. ``--resume`` uses a checkpoint only if it
-is this run file's, by this code; any other (or a corrupt one) is renamed
+is this run file's, by this code (this code version, or another whose ``sph`` source is
+the same: `sph.io.source_digest`, so a commit to the README or the workflow does not
+restart a long run; the record's ``resumed_from_version`` then names it); any other (or a
+corrupt one) is renamed
 ``checkpoint.stale-<UTC time>.nc`` with the reason logged, and the run starts afresh.
 """
 from __future__ import annotations
@@ -26,7 +29,7 @@ from tqdm import tqdm
 from .backend import make_stepper
 from .config import Run
 from .integrate import Stepper, Unstable
-from .io import FrameWriter, code_version, read_state, write_json, write_state
+from .io import FrameWriter, code_version, read_state, source_digest, write_json, write_state
 from .resources import check_memory
 from .scenes import build_scene
 from .soundspeed import peak_measures
@@ -121,9 +124,11 @@ def _stale_reason(path: Path, config: dict):
     if diff:
         more = f" and {len(diff) - 5} more" if len(diff) > 5 else ""
         return None, f"written for another run file (differs in: {'; '.join(diff[:5])}{more})"
-    if attrs.get("code_version") != code_version():
+    if (attrs.get("code_version") != code_version()
+            and attrs.get("source_digest") != source_digest()):
         return None, (f"written by sph {attrs.get('code_version')}, this is sph "
-                      f"{code_version()} (the results would not repeat)")
+                      f"{code_version()} with another solver source (the results would "
+                      "not repeat)")
     return (pa, t0, steps0, frames, attrs), None
 
 
@@ -241,6 +246,10 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
         if restart_from is None:
             scene = build_scene(config["scene"], run.phases, run.numerics)
         log.info("resuming from %s at t = %.6g s", ckpt_path, t0)
+        if attrs.get("code_version") != code_version():
+            log.info("the checkpoint was written by sph %s, this is sph %s: the same solver "
+                     "source (digest %s)", attrs.get("code_version"), code_version(),
+                     source_digest())
     elif restart_from is not None:
         pa, t0, steps0 = pa_r, t_r, steps_r
         log.info("restarting from %s at t = %.6g s", restart_from, t0)
@@ -252,9 +261,11 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
     c0 = run.numerics.c0
     # the record's keys known before the stepper exists (a failure at start has them too);
     # resumed_at: the simulated time this attempt resumed from a checkpoint at (None: from
-    # the start; wall_seconds and steps/s then count this attempt only)
+    # the start; wall_seconds and steps/s then count this attempt only); resumed_from_version:
+    # the code version that wrote that checkpoint
     start = {"config": config, "scene": scene.info, "segment_start": segment_start,
              **restart_info, "resumed_at": float(t0) if restored else None,
+             "resumed_from_version": attrs.get("code_version") if restored else None,
              "checkpoint_set_aside": set_aside}
     try:
         stepper = make_stepper(config.get("backend", "cpu"), pa, run.phases, run.numerics,

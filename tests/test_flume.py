@@ -283,6 +283,35 @@ def test_regenerated_restart_is_the_studys_surge(tmp_path):
         run_simulation(down, tmp_path / "none", progress="none")
 
 
+def test_resume_over_a_commit_that_left_the_solver_source_alone(tmp_path, caplog):
+    # a commit to the README or the workflow changes code_version but not the sph
+    # package's source: the checkpoint is resumed (a fine segment of an hour is not
+    # restarted by a docs commit) and the record names the version that wrote it; one of
+    # another source is set aside as before
+    cfg = flume_cfg()
+    cfg["time"]["t_end"] = 0.01
+    st, _ = _stepper(cfg)
+    out = tmp_path / "run"
+    out.mkdir()
+
+    def checkpoint(**attrs):
+        write_state(out / "checkpoint.nc", st.pa, st.t, st.steps, cfg, {"frames_written": 1},
+                    slot_order=True)
+        with netCDF4.Dataset(out / "checkpoint.nc", "a") as ds:
+            ds.setncatts(attrs)
+
+    checkpoint(code_version="0.0.1+gdeadbee")
+    with caplog.at_level("INFO", logger="sph"):
+        rec = run_simulation(cfg, out, progress="none", resume=True)
+    assert rec["status"] == "completed" and rec["checkpoint_set_aside"] is None
+    assert rec["resumed_at"] == st.t and rec["resumed_from_version"] == "0.0.1+gdeadbee"
+    assert "the same solver source" in caplog.text
+    checkpoint(code_version="0.0.1+gdeadbee", source_digest="0" * 16)
+    rec = run_simulation(cfg, out, progress="none", resume=True)
+    assert rec["resumed_at"] is None and rec["resumed_from_version"] is None
+    assert "with another solver source" in rec["checkpoint_set_aside"]["reason"]
+
+
 def test_restart_refuses_another_flume(tmp_path):
     cfg = flume_cfg()
     st, _ = _stepper(cfg)
