@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .io import code_version, write_json
+from .io import code_version, same_solver, write_json
 from .scenes.flume import snap_to_lattice
 
 log = logging.getLogger("sph")
@@ -118,14 +118,15 @@ def gate_for_arrival(t: np.ndarray, travel: np.ndarray, t_target: float, x_targe
 
 
 def _finished(folder: Path, config: dict) -> dict | None:
-    """The record of a completed run of ``config`` by this code in ``folder``, or None."""
+    """The record of a completed run of ``config`` by this solver (`sph.io.same_solver`)
+    in ``folder``, or None."""
     try:
         rec = json.loads((folder / "run.json").read_text())
     except (OSError, ValueError):
         return None
     same = rec.get("config") == json.loads(json.dumps(config))
     if (rec.get("status") == "completed" and same and (folder / "frames.nc").exists()
-            and rec.get("code_version") == code_version()):
+            and same_solver(rec)):
         return rec
     return None
 
@@ -139,7 +140,7 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
     with ``verify``, the dam break from the calibrated gate into ``outdir/verify``.
 
     With ``resume`` a killed calibration goes on where it stopped: a run already
-    completed there (same run file, same code version) is reused, a killed one resumes
+    completed there (same run file, same solver source) is reused, a killed one resumes
     from its checkpoint (`sph.simulation.run_simulation`, ``resume``)."""
     from .simulation import run_simulation
 

@@ -110,6 +110,14 @@ def source_digest() -> str:
     return h.hexdigest()[:16]
 
 
+def same_solver(attrs) -> bool:
+    """Whether a file or record with these ``code_version`` and ``source_digest`` (a
+    netCDF file's attributes, a ``run.json``) came from this solver: the same code
+    version, or another with the same `source_digest`, so that its numbers repeat."""
+    return (attrs.get("code_version") == code_version()
+            or attrs.get("source_digest") == source_digest())
+
+
 def global_attrs(config: dict, title: str) -> dict:
     now = _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds")
     return {

@@ -29,7 +29,15 @@ from tqdm import tqdm
 from .backend import make_stepper
 from .config import Run
 from .integrate import Stepper, Unstable
-from .io import FrameWriter, code_version, read_state, source_digest, write_json, write_state
+from .io import (
+    FrameWriter,
+    code_version,
+    read_state,
+    same_solver,
+    source_digest,
+    write_json,
+    write_state,
+)
 from .resources import check_memory
 from .scenes import build_scene
 from .soundspeed import peak_measures
@@ -124,8 +132,7 @@ def _stale_reason(path: Path, config: dict):
     if diff:
         more = f" and {len(diff) - 5} more" if len(diff) > 5 else ""
         return None, f"written for another run file (differs in: {'; '.join(diff[:5])}{more})"
-    if (attrs.get("code_version") != code_version()
-            and attrs.get("source_digest") != source_digest()):
+    if not same_solver(attrs):
         return None, (f"written by sph {attrs.get('code_version')}, this is sph "
                       f"{code_version()} with another solver source (the results would "
                       "not repeat)")
@@ -168,7 +175,8 @@ def _failed_at_start(failure: Unstable, pa, steps: int, run, outdir: Path, start
     writer.write(t0, pa, 0.0, steps)
     writer.close()
     record = {
-        "status": "failed", "code_version": code_version(), "config": config,
+        "status": "failed", "code_version": code_version(), "source_digest": source_digest(),
+        "config": config,
         "particles": int(pa.n), "fluid_particles": pa.n_fluid,
         "threads": numba.get_num_threads(), "threading_layer": None,
         "backend": config.get("backend", "cpu"), "device": None, **start,
@@ -280,7 +288,7 @@ def run_simulation(config: dict, outdir: str | Path, progress: str = "auto",
                          extra_attrs={"c0": c0})
     peak = list(peak_measures(stepper.pa, run.phases, c0))
     record = {
-        "status": "running", "code_version": code_version(),
+        "status": "running", "code_version": code_version(), "source_digest": source_digest(),
         "particles": int(stepper.pa.n), "fluid_particles": stepper.n_fluid,
         "threads": numba.get_num_threads(), "threading_layer": None,
         "backend": stepper.backend, "device": stepper.device, **start,

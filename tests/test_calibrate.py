@@ -152,9 +152,20 @@ def test_a_killed_calibration_resumes_and_reuses_its_completed_runs(tmp_path, mo
     b = calibrate(cfg, tmp_path / "cal", obs, threads=1, verify=False, resume=True)
     assert calls == [("trial", True)]                  # reused
     assert b["x_gate"] == a["x_gate"] and b["trial_arrival_s"] == a["trial_arrival_s"]
+    # a commit that left the sph package alone (another code version, the same source
+    # digest) keeps the trial; another solver source runs it again
+    record = tmp_path / "cal" / "trial" / "run.json"
+    rec = json.loads(record.read_text())
+    record.write_text(json.dumps({**rec, "code_version": "0.0.1+gdeadbee"}))
+    calibrate(cfg, tmp_path / "cal", obs, threads=1, verify=False, resume=True)
+    assert calls == [("trial", True)]
+    record.write_text(json.dumps({**rec, "code_version": "0.0.1+gdeadbee",
+                                  "source_digest": "0" * 16}))
+    calibrate(cfg, tmp_path / "cal", obs, threads=1, verify=False, resume=True)
+    assert calls == [("trial", True)] * 2
     cfg2 = load(_dambreak(tmp_path, -1.10))
     calibrate(cfg2, tmp_path / "cal", obs, threads=1, verify=False, resume=True)
-    assert calls == [("trial", True), ("trial", True)]  # another gate: run again
+    assert calls == [("trial", True)] * 3               # another gate: run again
 
 
 def test_a_gate_calibrated_for_another_dam_break_is_named(tmp_path):
