@@ -112,10 +112,14 @@ def source_digest() -> str:
 
 def same_solver(attrs) -> bool:
     """Whether a file or record with these ``code_version`` and ``source_digest`` (a
-    netCDF file's attributes, a ``run.json``) came from this solver: the same code
-    version, or another with the same `source_digest`, so that its numbers repeat."""
-    return (attrs.get("code_version") == code_version()
-            or attrs.get("source_digest") == source_digest())
+    netCDF file's attributes, a ``run.json``) came from this solver, so that its numbers
+    repeat: the same `source_digest` where it has one (whatever its code version; two
+    trees that are both ``-dirty`` at one commit differ here), else, written before the
+    digest was recorded, the same code version."""
+    digest = attrs.get("source_digest")
+    if digest is not None:
+        return digest == source_digest()
+    return attrs.get("code_version") == code_version()
 
 
 def global_attrs(config: dict, title: str) -> dict:

@@ -17,7 +17,7 @@ import pytest
 from sph import exact
 from sph.config import Run, validate
 from sph.integrate import Stepper
-from sph.io import write_state
+from sph.io import code_version, write_state
 from sph.particles import KIND_FLUID, PERSISTENT_FLOAT, PERSISTENT_INT, Particles
 from sph.restart import RestartError, restart_particles, restart_sound_speed
 from sph.scenes import build_scene
@@ -298,7 +298,9 @@ def test_resume_over_a_commit_that_left_the_solver_source_alone(tmp_path, caplog
         write_state(out / "checkpoint.nc", st.pa, st.t, st.steps, cfg, {"frames_written": 1},
                     slot_order=True)
         with netCDF4.Dataset(out / "checkpoint.nc", "a") as ds:
-            ds.setncatts(attrs)
+            ds.setncatts({k: v for k, v in attrs.items() if v is not None})
+            if attrs.get("source_digest", "") is None:
+                ds.delncattr("source_digest")
 
     checkpoint(code_version="0.0.1+gdeadbee")
     with caplog.at_level("INFO", logger="sph"):
@@ -306,10 +308,14 @@ def test_resume_over_a_commit_that_left_the_solver_source_alone(tmp_path, caplog
     assert rec["status"] == "completed" and rec["checkpoint_set_aside"] is None
     assert rec["resumed_at"] == st.t and rec["resumed_from_version"] == "0.0.1+gdeadbee"
     assert "the same solver source" in caplog.text
-    checkpoint(code_version="0.0.1+gdeadbee", source_digest="0" * 16)
-    rec = run_simulation(cfg, out, progress="none", resume=True)
-    assert rec["resumed_at"] is None and rec["resumed_from_version"] is None
-    assert "with another solver source" in rec["checkpoint_set_aside"]["reason"]
+    # another source is set aside, even under this very code version (two -dirty trees
+    # of one commit), and so is one written before the digest by another code version
+    for version, digest in (("0.0.1+gdeadbee", "0" * 16), (code_version(), "0" * 16),
+                            ("0.0.1+gdeadbee", None)):
+        checkpoint(code_version=version, source_digest=digest)
+        rec = run_simulation(cfg, out, progress="none", resume=True)
+        assert rec["resumed_at"] is None and rec["resumed_from_version"] is None
+        assert "with another solver source" in rec["checkpoint_set_aside"]["reason"]
 
 
 def test_restart_refuses_another_flume(tmp_path):
