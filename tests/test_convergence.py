@@ -18,7 +18,7 @@ from analysis.convergence import (
 )
 from analysis.figures.convergence import FIGURE_QUANTITIES, convergence_figure
 
-DP = {"coarse": 0.004, "medium": 0.002, "fine": 0.001}
+DP = {"xcoarse": 0.008, "coarse": 0.004, "medium": 0.002, "fine": 0.001}
 
 
 def test_richardson_recovers_order_and_limit_of_a_power_law():
@@ -65,6 +65,28 @@ def test_oscillating_sequence_has_no_order():
     # as its error (estimate())
     fr, order = richardson(np.array([1.0, 2.0, 1.5]), np.array([4.0, 2.0, 1.0]))
     assert np.isnan(order) and fr == 1.5
+
+
+def test_four_presets_take_the_order_from_the_finest_three():
+    # the xcoarse-to-fine ladder (8 / 4 / 2 / 1 mm) whose coarsest level is off the
+    # asymptotic line f = 2 + 3 dp (its value 5 too high, as the control's U_s was at
+    # 8 mm): the order and the limit come from the finest three, exactly, and the
+    # coarsest level's error is its distance to that limit
+    dp = np.array([8.0, 4.0, 2.0, 1.0])
+    f = 2.0 + 3.0 * dp
+    f[0] += 5.0
+    fr, order = richardson(f, dp)
+    assert order == pytest.approx(1.0, rel=1e-12) and fr == pytest.approx(2.0, rel=1e-12)
+    ds = estimate(stack({p: fake_campaign(p, 0.05 * 1000 * DP[p] + (0.5 if p == "xcoarse"
+                                                                    else 0.0))
+                         for p in ("fine", "xcoarse", "medium", "coarse")}))
+    assert list(ds["resolution"].values) == ["xcoarse", "coarse", "medium", "fine"]
+    g = ds.sel(run="hb12_tau058")
+    assert float(g["Gamma_order"]) == pytest.approx(1.0, rel=1e-9)
+    assert g["Gamma_relative_error"].values == pytest.approx([0.9, 0.2, 0.1, 0.05])
+    table = error_table(ds)
+    assert set(table["preset"]) == {"xcoarse", "coarse", "medium", "fine"}
+    assert (table["lower_bound"] == 0).all()
 
 
 def fake_campaign(preset, scale):
