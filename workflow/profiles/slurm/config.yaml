@@ -38,9 +38,8 @@ show-failed-logs: true
 # `medium` (dp = 2 mm, 16 000 particles): the dam break 14.3 min with 2 threads, the
 # control's 10 s 27 min and the beds' 33-42 min on 1 thread (the convergence target);
 # `fine` (dp = 1 mm, 58 000 particles in the dam break; resolution: auto's preset for 3-5
-# mm beds) not run: 10.2 x medium in the dam break's first 0.1 s (measured 2026-12-22;
-# 10.6 x over 0.3 s under lind, 2026-12-18), so the dam break about 2.4 h with 2 threads
-# and a 10 s segment 4.6-7.1 h on 1 thread;
+# mm beds), measured 2026-12-24 with 2 threads: the dam break 58-106 min, a 10 s segment
+# 54 min (the control), 91 min (the 30 mm bed) and about 95 min (the 12 mm bed);
 # `paper` (dp = 0.5 mm, h/dp = 2.8, about 200 000 particles) far more (a GPU job; not
 # measured on CPUs). `smoke` (CI): the dam break 1-2 min, a 0.05 s downstream segment
 # seconds. The runtimes requested are these times x 3 (slower cores, busy nodes), per
@@ -74,22 +73,22 @@ set-resources:
   dambreak:
     cpus_per_task: 2
     mem_mb: 4000
-    # smoke/coarse 10 min (measured 1-3 min); medium 60 (14.3); fine 720 (about 2.4 h,
-    # from the measured ratio); paper 2880 (measure first)
-    runtime: "{'smoke': 10, 'coarse': 10, 'medium': 60, 'fine': 720}.get(wildcards.res, 2880) * attempt"
+    # smoke/coarse 10 min (measured 1-3 min); medium 60 (14.3); fine 360 (58-106);
+    # paper 2880 (measure first)
+    runtime: "{'smoke': 10, 'coarse': 10, 'medium': 60, 'fine': 360}.get(wildcards.res, 2880) * attempt"
   calibrate:
     cpus_per_task: 2
     mem_mb: 4000
     # a trial and a verification dam break: twice the dam break's
-    runtime: "2 * {'smoke': 10, 'coarse': 10, 'medium': 60, 'fine': 720}.get(wildcards.res, 2880) * attempt"
+    runtime: "2 * {'smoke': 10, 'coarse': 10, 'medium': 60, 'fine': 360}.get(wildcards.res, 2880) * attempt"
   downstream:
     cpus_per_task: 2
     mem_mb: 4000
     # slurm_partition: "gpu"         # the site's GPU partition, for backend=cuda
-    # smoke: 10 min; coarse: 20 (measured 3.8-5.9); medium: 150 (27-42); fine: 1440
-    # (4.6-7.1 h on 1 thread, from the measured ratio); paper: 2880 (2 days, a common partition limit; a run that
-    # needs longer goes on from its checkpoint on each retry)
-    runtime: "{'smoke': 10, 'coarse': 20, 'medium': 150, 'fine': 1440}.get(wildcards.res, 2880) * attempt"
+    # smoke: 10 min; coarse: 20 (measured 3.8-5.9); medium: 150 (27-42); fine: 360
+    # (54-95 min with 2 threads); paper: 2880 (2 days, a common partition limit; a run
+    # that needs longer goes on from its checkpoint on each retry)
+    runtime: "{'smoke': 10, 'coarse': 20, 'medium': 150, 'fine': 360}.get(wildcards.res, 2880) * attempt"
   diagnostics:
     cpus_per_task: 1
     mem_mb: 4000
