@@ -29,7 +29,7 @@ import numpy as np
 import xarray as xr
 
 from .diagnostics import VARS
-from .ncio import provenance, write_dataset
+from .ncio import code_versions, provenance, write_dataset
 from .regimes import FEATURE_ATTRS, FEATURES, REGIMES, UNCLASSIFIED, classify, features
 from .runs import failure_reason
 
@@ -227,7 +227,8 @@ def campaign(runs: list[RunFiles], control: str | None = None,
         ds[name].attrs.update(units=units, long_name=long_name, sampling=sampling)
     ds.attrs.update(provenance(
         "Campaign of SPH surge/bed runs: numbers, results and regimes",
-        code_version=str(a0.get("code_version", "")), inputs=[str(r.diagnostics) for r in runs]))
+        code_version=code_versions(diags[i].attrs.get("code_version", "") for i in ids),
+        inputs=[str(r.diagnostics) for r in runs]))
     c0s = ds["c0"].values
     ds.attrs["c0"] = (float(c0s[0]) if np.all(c0s == c0s[0])
                       else f"{c0s.min():.3g}-{c0s.max():.3g}")

@@ -39,7 +39,7 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from .ncio import provenance, write_dataset
+from .ncio import code_versions, provenance, write_dataset
 from .timeline import front_at
 
 # the campaign's numbers whose convergence is measured (those of a bed run are NaN for
@@ -211,10 +211,9 @@ def convergence(campaigns: dict[str, str | Path], arrivals: dict[str, float] | N
     """The convergence dataset of the campaigns (``{preset: campaign.nc}``)."""
     opened = {k: xr.load_dataset(p, decode_timedelta=False) for k, p in campaigns.items()}
     ds = estimate(stack(opened, arrivals))
-    a0 = next(iter(opened.values())).attrs
     ds.attrs.update(provenance(
         "Convergence of the campaign's numbers with the particle spacing",
-        code_version=str(a0.get("code_version", "")),
+        code_version=code_versions(c.attrs.get("code_version", "") for c in opened.values()),
         inputs=[str(p) for p in campaigns.values()]))
     ds.attrs.update(assumed_order_two_presets=ASSUMED_ORDER,
                     comment=__doc__.split("\n\n", 1)[1])

@@ -12,6 +12,15 @@ import xarray as xr
 from . import __version__
 
 
+def code_versions(versions) -> str:
+    """The distinct code versions of a product's inputs, in their order, joined by ", "
+    (each input may itself name several): a campaign over runs of several commits says
+    so, not only its first run's."""
+    seen = dict.fromkeys(v.strip() for vs in versions for v in str(vs).split(",")
+                         if v.strip())
+    return ", ".join(seen)
+
+
 def provenance(title: str, source_config: dict | None = None, code_version: str = "",
                inputs: list[str] | None = None) -> dict:
     """Global attributes: CF conventions, title, history, the run config and versions."""

@@ -73,6 +73,26 @@ def test_every_variable_carries_cf_attributes(runs):
         assert key in ds.attrs
 
 
+def test_campaign_of_runs_from_several_commits_names_every_version(runs, tmp_path):
+    # a campaign reduced from runs of two code versions (the convergence target's levels
+    # ran over several commits) names both, in run order, not only its first run's
+    root, _ = runs
+    src = root / "hb06_tau048" / "diagnostics.nc"
+    other = tmp_path / "hb06_tau048"
+    other.mkdir()
+    for f in (root / "hb06_tau048").iterdir():
+        if f.name != "diagnostics.nc":
+            (other / f.name).write_bytes(f.read_bytes())
+    d = xr.load_dataset(src, decode_timedelta=False)
+    d.attrs["code_version"] = "0.0.1+gdeadbee"
+    d.to_netcdf(other / "diagnostics.nc")
+    out = tmp_path / "c.nc"
+    assert main(["campaign", str(root / "control"), str(other), "-o", str(out)]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["code_version"] == "test, 0.0.1+gdeadbee"
+        assert "0.0.1+gdeadbee" in ds.attrs["source"]
+
+
 def test_campaign_without_control_says_so(runs, tmp_path):
     root, _ = runs
     out = tmp_path / "c.nc"
