@@ -22,7 +22,9 @@ present code:
   (both), ``study_numerics`` (those and c0 25 m/s, symplectic sub-steps at CFL 0.2);
 * the walls' hold (``numerics.wall_hold`` 2, the ``paper`` preset's) in both segments,
   each gate calibrated: ``wall_hold_2`` at the preset's kernel, ``kernel_2.8_wall_hold_2``
-  at h/dp 2.8.
+  at h/dp 2.8; ``wall_hold_2_gate_kept`` from the preset's own gate (its arrival printed);
+* segment-only changes to what packs the surge: ``density_diffusion_D`` (delta D = 0,
+  0.05, 0.2 instead of 0.1) and ``shifting_off``.
 
 Each control is reduced as the workflow does (``python -m analysis diagnostics``) and
 held against the study's timeline (`analysis.timeline`, ``config/observations.tsv``).
@@ -30,7 +32,9 @@ It prints one line per variant: the gate, the dam break's arrival at -0.083 m, t
 front's speed there, the control's front at t = 2, 4, 8, 10 s on the segment clock, its
 travel against the study's at t = 2, 4, 8 s, h_s, U_s, the control's closest pair [dp]
 and largest clumped share (nearest neighbour within 0.5 dp) over its frames every 1 s,
-and the segments' steps and wall seconds; and writes them to ``OUT/timeline.tsv``.
+its body's packing at 0 and 10 s (``surge_packing.py``: thickness from the centroid over
+volume per length), its peak density variation, and the segments' steps and wall
+seconds; and writes them to ``OUT/timeline.tsv``.
 
 Dam breaks and calibrations run one after the other on ``--threads`` threads; then the
 controls run two at a time on one thread each (the workflow's `downstream` jobs do the
@@ -40,8 +44,16 @@ same), so never time anything else beside it. Usage (from the repository root)::
     python benchmarks/control_timeline.py --preset coarse --out /tmp/item4 \
         --variants base reservoir_0.32
 
-Finished runs in OUT (a ``run.json`` that says ``completed``) are reused, so a killed
-measurement goes on where it stopped.
+Finished runs in OUT (a ``run.json`` that says ``completed``) are reused, and a killed
+run resumes from its last checkpoint (``sph run --resume``), so a killed measurement goes
+on where it stopped. To reuse the workflow's own base runs (a ``fine`` dam break and
+control cost about an hour each), link them in first::
+
+    mkdir -p OUT/dambreak_base OUT/control_base
+    ln -s $PWD/results/fine/dambreak-* OUT/dambreak_base/run
+    ln -s $PWD/results/fine/runs/control OUT/control_base/run
+    python benchmarks/control_timeline.py --preset fine --out OUT \\
+        --variants base wall_hold_2_gate_kept --control-threads 2
 """
 from __future__ import annotations
 
@@ -63,6 +75,9 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 from analysis.sensitivity import pair_measures  # noqa: E402
 from analysis.timeline import front_at, read_timeline  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from surge_packing import surge_packing  # noqa: E402
 
 _STUDY_KERNEL = {"h_over_dp": 2.8, "shifting": {"scheme": "lind"}}
 _STUDY = {**_STUDY_KERNEL, "c0": 25.0, "cfl": 0.2, "integrator": "symplectic"}
@@ -100,6 +115,19 @@ VARIANTS: dict[str, tuple[dict | None, bool, dict]] = {
     "wall_hold_2": ({"numerics": _HOLD}, True, {"numerics": _HOLD}),
     "kernel_2.8_wall_hold_2": ({"numerics": {"h_over_dp": 2.8, **_HOLD}}, True,
                                {"numerics": {"h_over_dp": 2.8, **_HOLD}}),
+    # the hold from the preset's own gate, not recalibrated: at fine a calibration costs
+    # two dam breaks (trial and verification, about 2 h on 2 threads), and the hold's gate
+    # shift shrinks with dp (32 / 24 / 10 mm at 8 / 4 / 2 mm); the arrival it gives is
+    # printed, to be held against the observation's 2.4 +- 0.1 s
+    "wall_hold_2_gate_kept": ({"numerics": _HOLD}, False, {"numerics": _HOLD}),
+    # the density diffusion's delta (0.1 in the presets) and the shifting, in the segment
+    # only: what packs the surge's particles closer than their volumes (README
+    # *Convergence*, "How the surge packs"; the packing columns below)
+    "density_diffusion_0": (None, False, {"numerics": {"density_diffusion": 0.0}}),
+    "density_diffusion_0.05": (None, False, {"numerics": {"density_diffusion": 0.05}}),
+    "density_diffusion_0.2": (None, False, {"numerics": {"density_diffusion": 0.2}}),
+    "shifting_off": (None, False, {"numerics": {"shifting": {
+        "enabled": False, "consistent": False, "spread": False}}}),
 }
 TIMES = (2.0, 4.0, 8.0, 10.0)
 
@@ -144,22 +172,22 @@ def _dambreak(name: str, run: dict, calibrate: bool, out: Path, threads: int) ->
                "dambreak_wall_s": cal["trial_wall_seconds"] + rj["wall_seconds"]}
         return folder / "verify" / "state.nc", rec
     if not _completed(folder / "run"):
-        _sph(["run", str(run_file), "-o", str(folder / "run"), "--threads", str(threads)],
-             folder / "log.txt")
+        _sph(["run", str(run_file), "-o", str(folder / "run"), "--threads", str(threads),
+              "--resume"], folder / "log.txt")
     rj = json.loads((folder / "run" / "run.json").read_text())
     rec = {"x_gate": run["scene"]["x_gate"], "arrival_s": rj["time"],
            "front_speed_m_s": np.nan, "dambreak_wall_s": rj["wall_seconds"]}
     return folder / "run" / "state.nc", rec
 
 
-def _control(name: str, run: dict, state: Path, out: Path) -> Path:
+def _control(name: str, run: dict, state: Path, out: Path, threads: int = 1) -> Path:
     folder = out / f"control_{name}"
     folder.mkdir(parents=True, exist_ok=True)
     run_file = folder / "control.yaml"
     run_file.write_text(yaml.safe_dump(run, sort_keys=False))
     if not _completed(folder / "run"):
         _sph(["run", str(run_file), "-o", str(folder / "run"), "--restart-from", str(state),
-              "--threads", "1"], folder / "log.txt")
+              "--threads", str(threads), "--resume"], folder / "log.txt")
     if not (folder / "run" / "diagnostics.nc").exists():
         subprocess.run([sys.executable, "-m", "analysis", "diagnostics", str(folder / "run")],
                        check=True, cwd=REPO, stdout=subprocess.DEVNULL)
@@ -180,6 +208,10 @@ def _row(name: str, dam: dict, run_dir: Path) -> dict:
         dp = json.loads(fr.attrs["run_config"])["numerics"]["dp"]
         closest, clumped = zip(*(pair_measures(fr.x.values[k], fr.z.values[k], dp)
                                  for k in range(0, fr.sizes["time"], 20)), strict=True)
+    packing = surge_packing(str(run_dir / "frames.nc"), every=2.0)["frames"]
+    row.update({"packing_0s": packing[0]["packing"], "packing_10s": packing[-1]["packing"],
+                "peak_density_variation": rj["sound_speed"].get(
+                    "measured_peak_density_variation", np.nan)})
     row.update({"h_s_mm": h_s, "U_s_mm_s": u_s, "closest_pair_dp": min(closest),
                 "clumped_max": max(clumped), "c0_m_s": rj["sound_speed"]["c0"],
                 "advection_steps": rj["steps"], "acoustic_substeps": rj["acoustic_substeps"],
@@ -193,6 +225,9 @@ def main() -> None:
     p.add_argument("--out", default="/tmp/control_timeline", type=Path)
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     p.add_argument("--threads", type=int, default=2, help="threads of each dam break")
+    p.add_argument("--control-threads", type=int, default=1,
+                   help="threads of each control (two run at a time; give 2 when only one "
+                        "control is left to run, as when the base's is reused)")
     a = p.parse_args()
     dam_files = sorted(glob.glob(str(REPO / f"results/{a.preset}/dambreak-*/run.yaml")))
     ctrl_file = REPO / f"results/{a.preset}/runs/control/run.yaml"
@@ -217,7 +252,7 @@ def main() -> None:
         state, rec = dams[v] if dam_changes is not None else dams["base"]
         run = _merge(ctrl_run, seg_changes)
         run["scene"]["x_gate"] = rec["x_gate"]
-        return _control(v, run, state, a.out)
+        return _control(v, run, state, a.out, a.control_threads)
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         run_dirs = dict(zip(variants, pool.map(control, variants), strict=True))
