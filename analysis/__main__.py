@@ -29,6 +29,8 @@ def _options(args: argparse.Namespace) -> DiagnosticOptions:
         kw["profile_window"] = tuple(args.profile_window)
     if args.body_window:
         kw["body_window"] = tuple(args.body_window)
+    if args.body_times:
+        kw["body_times"] = tuple(args.body_times)
     if args.thresholds:
         kw["thresholds"] = tuple(args.thresholds)
     if args.reach_time is not None:
@@ -153,6 +155,9 @@ def main(argv: list[str] | None = None) -> int:
             s.add_argument("--body-window", type=float, nargs=2, metavar=("X0", "X1"),
                            help="x range where h_s and U_s are measured [m] "
                                 "(default -0.005 0)")
+            s.add_argument("--body-times", type=float, nargs=2, metavar=("T0", "T1"),
+                           help="segment times whose body frames enter h_s and U_s [s] "
+                                "(default 8 10)")
             s.add_argument("--thresholds", type=float, nargs="+", metavar="U",
                            help="moving-volume speed thresholds [m/s] "
                                 "(default 0.0005 0.001 0.002)")

@@ -29,14 +29,22 @@ Definitions, all from science.md section 4 unless marked as ours:
   ``100 ln(V(t_b) / V(t_a)) / (t_b - t_a)`` (V linearly interpolated to the window ends).
 * **surge body** (``h_s``, ``U_s``, ``Fr``): in the body window (``options.body_window``,
   by default the 5 mm just upstream of the bed, widened like the profile window), at every
-  frame the surge thickness ``max z - min z + dp`` of the surge particles there and their
-  mean ``u``; ``h_s`` and ``U_s`` are the means over the frames whose combined front lies
-  at least ``options.body_lag`` (50 mm) downstream of the window (the body, not the head,
-  is passing). ``Fr = U_s / sqrt(g h_s cos(theta))``.
+  frame whose combined front lies at least ``options.body_lag`` (50 mm) downstream of the
+  window (the body, not the head, is passing) the surge thickness ``max z - min z + dp``
+  of the surge particles there and their mean ``u`` (``surge_depth``,
+  ``surge_velocity``); ``h_s`` and ``U_s`` are their means over those frames within
+  ``options.body_times`` (by default the segment's last 2 s, 8-10 s: the quasi-steady
+  body, science.md section 4). ``Fr = U_s / sqrt(g h_s cos(theta))``. The fixed times
+  matter: the depth at the window is still rising for seconds after the head has passed,
+  and the head passes later at a coarser spacing, so a mean over every frame after it
+  would average a different part of that rise at each spacing (README *Convergence*, "The
+  body, not the head").
 * **interface stress** ``|tau|_i``: the mean viscous stress norm of the surge particles in
-  the layer ``0 <= z < dp`` over the bed zone ``0 < x < L_b``, over every frame with
-  ``options.interface_times[0] <= t_segment <= options.interface_times[1]``. In the
-  control run (rigid floor) this is the stress the surge puts on the bed's surface.
+  the layer ``0 <= z < dp`` over the part of the bed zone ``0 < x < L_b`` that lies at
+  least ``options.body_lag`` behind the combined front (under the body, not the head),
+  over every frame with ``options.interface_times[0] <= t_segment <=
+  options.interface_times[1]``. In the control run (rigid floor) this is the stress the
+  surge's body puts on the bed's surface.
 * ours, for the regime classifier: the bed's displaced fraction (mass fraction of bed
   particles more than ``options.displaced_dp`` spacings from where they started, or gone),
   its lifted fraction (``z > 0``), the surge's penetration depth into the recess (``-min z``
@@ -67,13 +75,15 @@ class DiagnosticOptions:
     rate_window_width: float = 3.0
     body_window: tuple[float, float] = (-0.005, 0.0)
     body_lag: float = 0.05
+    body_times: tuple[float, float] = (8.0, 10.0)
     interface_times: tuple[float, float] = (2.0, 10.0)
     momentum_times: tuple[float, float] = (2.0, 10.0)
     reach_time: float = 10.0
     displaced_dp: float = 1.0
 
     def __post_init__(self):
-        for name in ("profile_window", "body_window", "interface_times", "momentum_times"):
+        for name in ("profile_window", "body_window", "body_times", "interface_times",
+                     "momentum_times"):
             lo, hi = getattr(self, name)
             if not hi > lo:
                 raise ValueError(f"diagnostic option {name}: need lower < upper, got "
@@ -188,12 +198,14 @@ VARS = {
                                 "100 ln(V(b)/V(a))/(b - a) over [centre -+ width/2], "
                                 "segment clock"),
     "surge_depth": ("m", "surge thickness max z - min z + dp in the body window",
-                    "surge particles in the body window, every frame"),
+                    "surge particles in the body window, every frame with the combined "
+                    "front body_lag past it"),
     "surge_velocity": ("m s-1", "mean down-slope velocity of the surge in the body window",
-                       "surge particles in the body window, every frame"),
+                       "surge particles in the body window, every frame with the combined "
+                       "front body_lag past it"),
     "interface_stress_series": ("Pa", "mean viscous stress norm of surge particles in "
-                                "0 <= z < dp over the bed zone",
-                                "every frame"),
+                                "0 <= z < dp over the bed zone under the body",
+                                "every frame; 0 < x < min(L_b, x_front_flow - body_lag)"),
     "bed_displaced_fraction": ("1", "mass fraction of bed material displaced by more "
                                "than displaced_dp particle spacings (or gone)",
                                "every frame, against the first frame"),
@@ -207,9 +219,11 @@ VARS = {
     "h_s": ("m", "surge body depth h_s", "mean surge_depth over the body frames"),
     "U_s": ("m s-1", "surge body velocity U_x,s", "mean surge_velocity over the body frames"),
     "Fr": ("1", "Froude number of the surge body U_s / sqrt(g h_s cos theta)", "from h_s, U_s"),
-    "body_frames": ("1", "frames that entered h_s and U_s", "body window, body_lag"),
+    "body_frames": ("1", "frames that entered h_s and U_s",
+                    "body window, body_lag, body_times"),
     "tau_interface": ("Pa", "mean stress norm at the surge/bed interface |tau|_i",
-                      "surge particles in 0 <= z < dp, 0 < x < L_b, interface_times"),
+                      "surge particles in 0 <= z < dp, 0 < x < min(L_b, x_front_flow - "
+                      "body_lag), interface_times"),
     "reach": ("m", "combined-front position x_front_flow at reach_time (segment clock)",
               "linear interpolation between frames; NaN if the run ended before"),
     "bed_momentum_fraction_mean": ("1", "time mean of bed_momentum_fraction",
@@ -289,6 +303,7 @@ def diagnostics(frames: xr.Dataset, options: DiagnosticOptions | None = None) ->
     x0, z0 = X[0], Z[0]
     bed_mass = mass[bed].sum()
     in_ti = (t >= opt.interface_times[0] - 1e-9) & (t <= opt.interface_times[1] + 1e-9)
+    in_bt = (t >= opt.body_times[0] - 1e-9) & (t <= opt.body_times[1] + 1e-9)
     interface_samples = []
 
     for k in range(nt):
@@ -319,7 +334,7 @@ def diagnostics(frames: xr.Dataset, options: DiagnosticOptions | None = None) ->
             out["surge_depth"][k] = float(z[body].max() - z[body].min() + dp)
             out["surge_velocity"][k] = _masked_mean(u[body], mass[body])
         zone = ok & (x > 0.0) & (x < meta.bed_length)
-        layer = zone & surge & (z >= 0.0) & (z < dp)
+        layer = zone & surge & (z >= 0.0) & (z < dp) & (x < xf - opt.body_lag)
         if layer.any():
             out["interface_stress_series"][k] = float(S[k][layer].mean())
             if in_ti[k]:
@@ -341,7 +356,7 @@ def diagnostics(frames: xr.Dataset, options: DiagnosticOptions | None = None) ->
     if bed_mass == 0:
         bmf[:] = 0.0
 
-    body_ok = np.isfinite(out["surge_depth"])
+    body_ok = np.isfinite(out["surge_depth"]) & in_bt
     h_s = float(out["surge_depth"][body_ok].mean()) if body_ok.any() else np.nan
     U_s = float(out["surge_velocity"][body_ok].mean()) if body_ok.any() else np.nan
     Fr = U_s / np.sqrt(meta.g * h_s * np.cos(meta.slope)) if body_ok.any() else np.nan

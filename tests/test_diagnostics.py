@@ -126,9 +126,47 @@ def test_surge_body_and_interface_stress():
     assert float(ds["U_s"]) == pytest.approx(0.05)
     assert float(ds["Fr"]) == pytest.approx(0.05 / np.sqrt(9.81 * 0.010
                                                             * np.cos(np.radians(20))))
-    assert int(ds["body_frames"]) == 11
+    assert int(ds["body_frames"]) == 3                     # t = 8, 9, 10 s (body_times)
+    assert np.isfinite(ds["surge_depth"].values).all()      # the series at every frame
     assert float(ds["tau_interface"]) == pytest.approx(80.0)
     assert float(ds["reach"]) == pytest.approx(0.2, abs=1e-7)
+
+
+def test_body_numbers_come_from_the_body_times_only():
+    # the column is 6 layers deep and moves at 2 cm/s until t = 7.5 s, then 10 layers at
+    # 5 cm/s: h_s and U_s are the late column's (body_times 8-10 s); over every frame
+    # after the head (body_times 0-10 s) they would mix the two (6 early, 3 late frames)
+    t = np.arange(0.0, 10.01, 1.0)
+    late = t >= 7.5
+    zs = DP * (np.arange(10) + 0.5)
+    x = np.concatenate([np.full(10, -0.0025), [0.2]])
+    z = np.broadcast_to(np.concatenate([zs, [0.0005]]), (t.size, 11)).copy()
+    z[~late, 6:10] = zs[5]                                  # rows 7-10 sit on row 6: 6 deep
+    u = np.where(late[:, None], 0.05, 0.02) * np.ones((t.size, 11))
+    f = frames(t, x, z, u, np.zeros(11, int), dp=DP)
+    ds = diagnostics(f)
+    assert float(ds["h_s"]) == pytest.approx(0.010)
+    assert float(ds["U_s"]) == pytest.approx(0.05)
+    assert int(ds["body_frames"]) == 3
+    every = diagnostics(f, DiagnosticOptions(body_times=(0.0, 10.0)))
+    assert float(every["h_s"]) == pytest.approx((8 * 0.006 + 3 * 0.010) / 11)
+    assert float(every["U_s"]) == pytest.approx((8 * 0.02 + 3 * 0.05) / 11)
+
+
+def test_interface_stress_is_taken_under_the_body_not_the_head():
+    # the floor layer carries 80 Pa from 0.10 to 0.104 m and 200 Pa in the head, 20-40 mm
+    # behind the front at 0.2 m: only the layer at least body_lag (50 mm) behind the front
+    # enters |tau|_i; with body_lag 0 the head's samples do too
+    xz = 0.1 + DP * np.arange(5)
+    xh = 0.16 + 0.005 * np.arange(5)
+    x = np.concatenate([xz, xh, [0.2]])
+    z = np.full(x.size, 0.5 * DP)
+    stress = np.concatenate([np.full(5, 80.0), np.full(5, 200.0), [200.0]])
+    f = frames(np.arange(0.0, 11.0), x, z, 0.05, np.zeros(x.size, int), stress=stress,
+               dp=DP)
+    assert float(diagnostics(f)["tau_interface"]) == pytest.approx(80.0)
+    assert float(diagnostics(f, DiagnosticOptions(body_lag=0.0))["tau_interface"]) == \
+        pytest.approx((5 * 80.0 + 5 * 200.0) / 10)          # the front itself is at x_f
 
 
 def test_no_body_while_the_head_passes():
@@ -176,6 +214,8 @@ def test_bad_options_name_the_key():
         DiagnosticOptions(profile_window=(0.2, 0.1))
     with pytest.raises(ValueError, match="thresholds"):
         DiagnosticOptions(thresholds=(0.0,))
+    with pytest.raises(ValueError, match="body_times"):
+        DiagnosticOptions(body_times=(10.0, 8.0))
 
 
 def test_control_timeline_against_a_known_front(tmp_path, capsys):

@@ -115,8 +115,9 @@ properties:
       rate_windows: {type: array, items: {type: number}, minItems: 1, description: "entrainment-rate window centres [s]"}
       rate_window_width: {type: number, exclusiveMinimum: 0, description: "[s]"}
       body_window: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "x range where h_s and U_s are measured [m]"}
-      body_lag: {type: number, minimum: 0, description: "front distance past the body window for a body frame [m]"}
-      interface_times: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "[s]"}
+      body_lag: {type: number, minimum: 0, description: "front distance past the body window for a body frame, and behind the front for the interface stress's layer [m]"}
+      body_times: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "segment times whose body frames enter h_s and U_s [s] (default 8-10 s, the quasi-steady body)"}
+      interface_times: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "segment times of the interface stress |tau|_i [s]"}
       momentum_times: {type: array, items: {type: number}, minItems: 2, maxItems: 2, description: "[s]"}
       reach_time: {type: number, minimum: 0, description: "time of the flow reach [s]"}
       displaced_dp: {type: number, exclusiveMinimum: 0, description: "bed displacement counted as entrained [dp]"}
