@@ -23,6 +23,12 @@ number's discretisation error:
   estimate is twice the difference at the coarser preset and the difference at the
   finer.
 
+With four presets or more (a constant ratio) the order is also observed over the three
+below the finest (``order_coarser``: at 8 / 4 / 2 mm for an 8 / 4 / 2 / 1 mm ladder). It
+does not enter the estimate; in the asymptotic range the two orders agree, so where they
+do not, the coarsest level is pre-asymptotic and the estimate rests on the last halving
+(Eça & Hoekstra 2014 ask for the order to be stable before it is trusted).
+
 The error estimate of a number at a preset is ``|f - f_R|`` (``error``) and that over
 ``|f_R|`` (``relative_error``). Categorical results (the regime) are compared, not
 extrapolated: ``regime_agrees`` says whether every preset gives the same one.
@@ -191,6 +197,11 @@ def estimate(ds: xr.Dataset) -> xr.Dataset:
                                             f"{long_name}: extrapolated to dp = 0"})
         out[f"{q}_order"] = (dims, p, {"units": "1", "long_name": f"{long_name}: observed "
                                        "order of convergence (assumed 1 with two presets)"})
+        if len(dp) >= 4 and _ratio(dp)[1]:
+            _, pc = richardson(var.values[..., :-1], dp[:-1])
+            out[f"{q}_order_coarser"] = (dims, pc, {
+                "units": "1", "long_name": f"{long_name}: observed order over the three "
+                "presets below the finest (not used in the estimate)"})
         err = np.abs(var.values - fr[..., None])
         if len(dp) > 2 and _ratio(dp)[1]:
             # no monotone sequence: at least the last difference at the finest preset
@@ -224,9 +235,10 @@ def error_table(ds: xr.Dataset) -> pd.DataFrame:
     """One row per (quantity, preset): the largest relative error estimate over the runs
     (and thresholds, windows), the run it comes from, the largest absolute error (in the
     quantity's units: the one to read where a value is near zero), the median observed
-    order, how many values it is over, and ``lower_bound`` (1 where the largest error's
+    order, how many values it is over, ``lower_bound`` (1 where the largest error's
     observed order is below `MIN_ORDER` or not observed, so that error is a lower
-    bound)."""
+    bound) and, with four presets or more, ``order_coarser``, the median order over the
+    three presets below the finest (NaN otherwise)."""
     rows = []
     for q in list(QUANTITIES) + [f"front_travel_{t:g}s" for t in FRONT_TIMES] + \
             ["dambreak_arrival"]:
@@ -234,6 +246,9 @@ def error_table(ds: xr.Dataset) -> pd.DataFrame:
             continue
         rel = ds[f"{q}_relative_error"]
         order = ds[f"{q}_order"]
+        oc = ds[f"{q}_order_coarser"].values.ravel() if f"{q}_order_coarser" in ds else \
+            np.array([np.nan])
+        order_coarser = float(np.nanmedian(oc)) if np.isfinite(oc).any() else np.nan
         for res in ds["resolution"].values:
             v = rel.sel(resolution=res)
             vals = v.values.ravel()
@@ -252,10 +267,11 @@ def error_table(ds: xr.Dataset) -> pd.DataFrame:
                          "units": ds[q].attrs.get("units", ""),
                          "order": float(np.nanmedian(o)) if np.isfinite(o).any()
                          else np.nan, "values": int(ok.sum()),
-                         "lower_bound": int(is_lower_bound(worst_order))})
+                         "lower_bound": int(is_lower_bound(worst_order)),
+                         "order_coarser": order_coarser})
     return pd.DataFrame(rows, columns=["quantity", "preset", "relative_error", "worst_run",
                                        "error_max", "units", "order", "values",
-                                       "lower_bound"])
+                                       "lower_bound", "order_coarser"])
 
 
 def write_convergence(campaigns: dict[str, str | Path], out_nc: str | Path,
@@ -282,7 +298,10 @@ def write_error_table(df: pd.DataFrame, path: str | Path, ds: xr.Dataset) -> Non
             f"{ds.attrs.get('code_version', '')}). With two presets the order is assumed "
             "1 (module docstring);\n# lower_bound 1: the worst value's observed order is below "
             f"{MIN_ORDER:g} (extrapolated at {MIN_ORDER:g}) or not observed (the last "
-            "difference), so its error is a lower bound.\n")
+            "difference), so its error is a lower bound;\n# order_coarser: with four presets "
+            "or more, the median order over the three below the finest (where it differs "
+            "from order,\n# the coarsest level is pre-asymptotic and the estimate rests on "
+            "the last halving).\n")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp:

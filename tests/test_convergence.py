@@ -87,6 +87,27 @@ def test_four_presets_take_the_order_from_the_finest_three():
     table = error_table(ds)
     assert set(table["preset"]) == {"xcoarse", "coarse", "medium", "fine"}
     assert (table["lower_bound"] == 0).all()
+    # the order over 8 / 4 / 2 mm sees the coarsest level off the line: relative values
+    # 1.9, 1.2, 1.1, differences 0.7 and 0.1, order log2(7), not 1
+    oc = float(g["Gamma_order_coarser"])
+    d1 = float(g["Gamma"][1] - g["Gamma"][0])
+    d2 = float(g["Gamma"][2] - g["Gamma"][1])
+    assert oc == pytest.approx(np.log2(d1 / d2), rel=1e-9) and oc > 1.5
+    assert (table["order_coarser"] > 1.5).all()
+
+
+def test_order_over_the_coarser_presets_on_a_power_law():
+    # on f = base (1 + 0.05 dp[mm]^0.8) the order is 0.8 over every triple: both agree
+    ds = estimate(stack({p: fake_campaign(p, 0.05 * (1000 * DP[p]) ** 0.8)
+                         for p in ("xcoarse", "coarse", "medium", "fine")}))
+    g = ds.sel(run="hb30_tau098")
+    assert float(g["G_d_order"]) == pytest.approx(0.8, rel=1e-9)
+    assert float(g["G_d_order_coarser"]) == pytest.approx(0.8, rel=1e-9)
+    # three presets: no order over coarser ones
+    three = estimate(stack({p: fake_campaign(p, 0.05 * 1000 * DP[p])
+                            for p in ("coarse", "medium", "fine")}))
+    assert "G_d_order_coarser" not in three
+    assert error_table(three)["order_coarser"].isna().all()
 
 
 def fake_campaign(preset, scale):
