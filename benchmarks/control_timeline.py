@@ -24,7 +24,8 @@ present code:
   each gate calibrated: ``wall_hold_2`` at the preset's kernel, ``kernel_2.8_wall_hold_2``
   at h/dp 2.8; ``wall_hold_2_gate_kept`` from the preset's own gate (its arrival printed);
 * segment-only changes to what packs the surge: ``density_diffusion_D`` (delta D = 0,
-  0.05, 0.2 instead of 0.1) and ``shifting_off``.
+  0.05, 0.2 instead of 0.1), ``shifting_off`` and ``antuono`` (Antuono's density
+  diffusion, ``numerics.density_diffusion_scheme``).
 
 Each control is reduced as the workflow does (``python -m analysis diagnostics``) and
 held against the study's timeline (`analysis.timeline`, ``config/observations.tsv``).
@@ -128,6 +129,9 @@ VARIANTS: dict[str, tuple[dict | None, bool, dict]] = {
     "density_diffusion_0.2": (None, False, {"numerics": {"density_diffusion": 0.2}}),
     "shifting_off": (None, False, {"numerics": {"shifting": {
         "enabled": False, "consistent": False, "spread": False}}}),
+    # Antuono's density diffusion in the segment only (README *Convergence*, "Antuono's
+    # density diffusion"): no linear density field diffused
+    "antuono": (None, False, {"numerics": {"density_diffusion_scheme": "antuono"}}),
 }
 TIMES = (2.0, 4.0, 8.0, 10.0)
 

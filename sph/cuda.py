@@ -119,6 +119,7 @@ class _Kernels:
                            (integrate.spread_shift_density, ()),
                            (integrate.apply_shift_density, ()),
                            (equations.gradient_pass, ()), (equations.transpose_viscosity, ()),
+                           (equations.density_gradient_pass, ()),
                            (equations.force_pass, ()), (implicit.visc_pairs, ()),
                            (implicit.visc_gradient, ()),
                            (implicit.visc_apply, ()), (implicit.cg_direction, ()),

@@ -1,4 +1,5 @@
-"""The pair-loop kernels: two gather passes over the neighbour list per force evaluation.
+"""The pair-loop kernels: two gather passes over the neighbour list per force evaluation
+(three with Antuono's density diffusion).
 
 Pass A, `gradient_pass`
     fluid rows: SPH velocity gradient ``G_i = sum_j V_j (v_j - v_i) (x) grad W_ij`` with
@@ -24,12 +25,21 @@ Pass B, `force_pass`
       that surface than ``dp/2``;
     * gravity ``(g sin(theta), -g cos(theta))``;
     * continuity ``rho_i sum_j V_j (v_i - v_j) . grad W_ij`` (walls at their own velocity)
-      with Fourtakas density diffusion between same-phase fluid pairs,
-      ``-2 delta h c0 sum_j (rho_j - rho_i - rho^H_ji) (r_ij . grad W_ij)/r_ij^2 V_j`` (the
-      ratio is the kernel factor ``F_ij``, finite at ``r = 0``: no ``eta^2`` needed).
-      The hydrostatic part ``rho^H_ji = rho_i g . (r_j - r_i) / c_i^2`` (``c_i^2 =
-      dp/drho`` of the Tait law at ``rho_i``) uses the *full* gravity vector, so it is
-      right in the tilted frame; the reference used ``g_z`` alone.
+      with density diffusion between same-phase fluid pairs,
+      ``-2 delta h c0 sum_j psi_ij (r_ij . grad W_ij)/r_ij^2 V_j`` (the ratio is the
+      kernel factor ``F_ij``, finite at ``r = 0``: no ``eta^2`` needed), the bracket
+      ``psi_ij`` of `sph.diffusion`: Fourtakas's (the default) takes off the hydrostatic
+      part ``rho^H_ji = rho_i g . (r_j - r_i) / c_i^2`` (``c_i^2 = dp/drho`` of the Tait
+      law at ``rho_i``) with the *full* gravity vector, so it is right in the tilted
+      frame (the reference used ``g_z`` alone); Antuono's (``numerics.
+      density_diffusion_scheme: antuono``) takes off the linear part of the density
+      field, from the renormalised gradients of pass A'.
+Pass A', `density_gradient_pass`
+    (only with ``antuono``, before every pass B) fluid rows: ``<grad rho>_i = (M_i^T)^-1
+    sum_j V_j (rho_j - rho_i) grad W_ij`` over same-phase fluid neighbours, with ``M_i =
+    sum_j V_j (r_j - r_i) (x) grad W_ij``: exact for a linear field, also where a free
+    surface or a wall cuts the kernel; zero where ``det M_i`` < 1/4 (a particle with
+    too few neighbours to fit a gradient).
 
 Every loop is a gather (row ``i`` writes only slot ``i``), so results do not depend on
 the number of threads.
@@ -39,6 +49,7 @@ import math
 from numba import prange
 
 from ._jit import kernel
+from .diffusion import antuono_bracket, fourtakas_bracket
 from .kernels import wendland_f, wendland_w
 from .neighbours import min_image
 from .particles import KIND_FLUID, KIND_WALL
@@ -238,17 +249,72 @@ def transpose_viscosity(n_active, x, z, kind, mu, nbr, nn, h, periodic, lx, mut,
         qzz[i] *= m
 
 
+# below this det(M) the renormalised gradient is not fitted (M = I in a full kernel, about
+# 1/2 at a flat free surface): a particle with too few neighbours
+GRADIENT_DET_MIN = 0.25
+
+
+@kernel(parallel=True)
+def density_gradient_pass(n_active, x, z, rho, vol, kind, phase, nbr, nn, h, periodic, lx,
+                          grx, grz):
+    """Pass A' (see module docstring): the renormalised density gradient ``grx, grz`` of
+    fluid rows (0 elsewhere)."""
+    r2max = 4.0 * h * h
+    for i in prange(n_active):
+        grx[i] = 0.0
+        grz[i] = 0.0
+        if kind[i] != KIND_FLUID:
+            continue
+        xi = x[i]
+        zi = z[i]
+        ri = rho[i]
+        phi = phase[i]
+        m00 = 0.0
+        m01 = 0.0
+        m10 = 0.0
+        m11 = 0.0
+        sx = 0.0
+        sz = 0.0
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            if kind[j] != KIND_FLUID or phase[j] != phi:
+                continue
+            dx = min_image(xi - x[j], periodic, lx)
+            dz = zi - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2max or r2 == 0.0:
+                continue
+            f = wendland_f(math.sqrt(r2), h)
+            vj = vol[j]
+            # M = sum V_j (r_j - r_i) (x) grad W_ij, r_j - r_i = -(dx, dz), grad W = f (dx, dz)
+            m00 -= vj * dx * f * dx
+            m01 -= vj * dx * f * dz
+            m10 -= vj * dz * f * dx
+            m11 -= vj * dz * f * dz
+            drj = (rho[j] - ri) * vj * f
+            sx += drj * dx
+            sz += drj * dz
+        det = m00 * m11 - m01 * m10
+        if det < GRADIENT_DET_MIN:
+            continue
+        # <grad rho> = (M^T)^-1 s, M^T = [[m00, m10], [m01, m11]]
+        grx[i] = (m11 * sx - m10 * sz) / det
+        grz[i] = (m00 * sz - m01 * sx) / det
+
+
 @kernel(parallel=True)
 def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr, nn,
                h, dp, periodic, lx, gx, gz, c0, gamma, delta, alpha, visc_explicit,
                morris, beta_max, ph_rho0, mu, muw, binv,
                sxx, sxz, szx, szz, cx, cz, ax, az, drho, prior, pax, paz,
-               shift_sums, gcx, gcz, divr, tensile_r, gtx, gtz, hold):
+               shift_sums, gcx, gcz, divr, tensile_r, gtx, gtz, hold, antuono, grx, grz):
     """Pass B (see module docstring). Writes ``ax, az, drho`` of fluid rows; with
     ``prior`` the acceleration ``(pax, paz)`` is added (the viscous acceleration frozen
     over an advection step of `sph.integrate`'s dual time stepping), and with
     ``shift_sums`` the shifting sums ``gcx, gcz, divr`` of pass A are computed too (dual
-    sub-steps shift as acoustic steps do, without pass A).
+    sub-steps shift as acoustic steps do, without pass A). With ``antuono`` the density
+    diffusion takes Antuono's bracket with pass A''s gradients ``grx, grz``, else
+    Fourtakas's (`sph.diffusion`).
 
     ``s`` is the per-particle tensor whose divergence is taken in stress form: the
     whole stress ``tau`` (operator ``stress``), or only its transpose part
@@ -332,9 +398,12 @@ def force_pass(n_active, x, z, u, w, rho, p, vol, kind, phase, wnx, wnz, wd, nbr
                         axi += mf * uij
                         azi += mf * wij
                 if delta > 0.0 and phase[j] == phi:
-                    rho_h = -ri * (gx * dx + gz * dz) * ici2
+                    if antuono:
+                        psi = antuono_bracket(ri, rj, grx[i], grz[i], grx[j], grz[j], dx, dz)
+                    else:
+                        psi = fourtakas_bracket(ri, rj, ici2, gx, gz, dx, dz)
                     # (r_ij . grad W_ij)/r_ij^2 = F_ij exactly: no eta^2 needed
-                    dri -= ddt * (rj - ri - rho_h) * f * vj
+                    dri -= ddt * psi * f * vj
             else:
                 rj = ri
                 vj = vb

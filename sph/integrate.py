@@ -92,7 +92,7 @@ from numba import prange
 
 from ._jit import kernel
 from .eos import tait_pressure
-from .equations import force_pass, gradient_pass, transpose_viscosity
+from .equations import density_gradient_pass, force_pass, gradient_pass, transpose_viscosity
 from .guards import Unstable, check_state
 from .implicit import apply_damping, explicit_accel, start_advection, viscous_damping
 from .kernels import wendland_f, wendland_w
@@ -499,6 +499,10 @@ class Stepper:
             s = (pa.qxx, pa.qxz, pa.qzx, pa.qzz)
         else:
             s = (pa.txx, pa.txz, pa.txz, pa.tzz)
+        antuono = num.density_diffusion > 0.0 and num.density_diffusion_scheme == "antuono"
+        if antuono:
+            call("density_gradient_pass", n, pa.x, pa.z, pa.rho, pa.vol, pa.kind, pa.phase,
+                 nl.nbr, nl.nn, self.h, g.periodic, g.lx, pa.grx, pa.grz)
         call("force_pass", n, pa.x, pa.z, pa.u, pa.w, pa.rho, pa.p, pa.vol, pa.kind,
              pa.phase, pa.wnx, pa.wnz, pa.wd, nl.nbr, nl.nn, self.h, num.dp,
              g.periodic, g.lx, self.gx, self.gz, num.c0, num.gamma,
@@ -506,7 +510,7 @@ class Stepper:
              visc_explicit, self.morris, num.wall_beta_max, ph.rho0,
              pa.mu, pa.muw, pa.binv, *s, pa.cx, pa.cz, pa.ax, pa.az, pa.drho,
              prior, pa.avx, pa.avz, shift_sums, pa.gcx, pa.gcz, pa.divr, self.tensile_r,
-             pa.gtx, pa.gtz, num.wall_hold)
+             pa.gtx, pa.gtz, num.wall_hold, antuono, pa.grx, pa.grz)
         self._stats = self._dt_stats(n)
 
     def evaluate(self) -> None:
@@ -738,7 +742,8 @@ class Stepper:
     # `viscous_workspace`, never the sequence: the same kernels with the same arguments
     # in the same order.
     _KERNELS = {f.__name__: f for f in (
-        update_volume, gradient_pass, transpose_viscosity, force_pass, predictor, corrector,
+        update_volume, gradient_pass, transpose_viscosity, density_gradient_pass, force_pass,
+        predictor, corrector,
         shift_density, spread_shift_density, apply_shift_density, dual_finish, explicit_accel,
         clear2, viscous_damping, apply_damping, start_advection)}
 

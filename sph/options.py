@@ -42,6 +42,7 @@ class Numerics:
     rho_min: float = 500.0
     rho_max: float = 3000.0
     density_diffusion: float = 0.1
+    density_diffusion_scheme: str = "fourtakas"
     artificial_viscosity: float = 0.0
     viscosity: str = "implicit"
     implicit_tolerance: float = 2e-7

@@ -75,7 +75,7 @@ PERSISTENT_DEFAULTS = {"binv": 1.0, "muw": 0.0}
 STEP_FLOAT = ("u_step", "w_step", "u_damp", "w_damp")
 WORK_FLOAT = ("drho_shift", "drho_spread", "vol", "mut", "u_tmp", "w_tmp", "qxx", "qxz",
               "qzx", "qzz", "cx", "cz", "gcx", "gcz", "gtx", "gtz", "divr", "wall_s", "xref",
-              "zref", "sx", "sz")
+              "zref", "sx", "sz", "grx", "grz")
 
 
 class Particles:

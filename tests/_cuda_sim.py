@@ -63,9 +63,10 @@ CASES = {
     # dual time stepping (advection steps of up to 2 h/c0: 10 sub-steps, cheap under the
     # simulator): sub-step damping, the viscous step of an advection step; the
     # consistent density change spread over the kernel (the acoustic case has it raw);
-    # the walls' hold (the paper preset's)
+    # the walls' hold (the paper preset's); Antuono's density diffusion (its gradient pass)
     "flume-dual": flume(2, shifting={"consistent": True, "spread": True},
-                        time_stepping="dual", advection_step_max=2.0, wall_hold=2.0),
+                        time_stepping="dual", advection_step_max=2.0, wall_hold=2.0,
+                        density_diffusion_scheme="antuono"),
     "flume-explicit-stress": flume(3, viscosity="explicit", viscous_operator="stress",
                                    time_stepping="acoustic"),
     # delta-plus shifting: the tensile-weighted sums of both passes, the tangential shift

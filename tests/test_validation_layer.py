@@ -33,12 +33,13 @@ def make_layer(depth: float, nz: int, slope_deg: float, mu_reg: float, c0: float
                viscosity: str = "implicit",
                time_stepping: str = "acoustic",
                shifting_scheme: str = "lind",
-               spread: bool = False) -> tuple[Stepper, float]:
+               spread: bool = False,
+               diffusion_scheme: str = "fourtakas") -> tuple[Stepper, float]:
     dp = depth / nz
     num = Numerics(dp=dp, c0=c0, slope_deg=slope_deg, viscosity=viscosity,
                    shifting=Shifting(enabled=shifting, consistent=consistent,
                                      scheme=shifting_scheme, spread=spread),
-                   time_stepping=time_stepping)
+                   time_stepping=time_stepping, density_diffusion_scheme=diffusion_scheme)
     phases = PhaseTable([Phase("carbopol", RHO, TAU_Y, K, N, mu_reg)])
     scene = build_scene({"type": "layer", "length": LENGTH_DP * dp, "depth": depth},
                         phases, num)
@@ -191,7 +192,8 @@ def test_layer_thickness_of_the_initial_film_is_its_depth():
 
 
 def _film_surface_window(consistent: bool, scheme: str = "acoustic",
-                         shifting_scheme: str = "lind", spread: bool = False):
+                         shifting_scheme: str = "lind", spread: bool = False,
+                         diffusion_scheme: str = "fourtakas"):
     """The free surface's secular change between ``F_T_END`` and ``2 F_T_END``: the
     least-squares line through ``F_SAMPLES`` samples of the layer's thickness [dp]
     (`layer_thickness`) and of its surface speed (relative), times the window. The
@@ -202,7 +204,8 @@ def _film_surface_window(consistent: bool, scheme: str = "acoustic",
     cannot tell from a volume change."""
     st, dp = make_layer(F_DEPTH, F_NZ, F_SLOPE, F_MU_REG, F_C0, shifting=True,
                         consistent=consistent, time_stepping=scheme,
-                        shifting_scheme=shifting_scheme, spread=spread)
+                        shifting_scheme=shifting_scheme, spread=spread,
+                        diffusion_scheme=diffusion_scheme)
     run_to(st, F_T_END)
     ts = np.linspace(F_T_END, 2.0 * F_T_END, F_SAMPLES)
     zs, tops, us = [], [], []
@@ -262,6 +265,21 @@ def test_film_free_surface_steady_with_spread_consistent_delta_plus_shifting(sch
     # dual only here, the production scheme). Tolerances as above.
     dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
                                       shifting_scheme="delta-plus", spread=True)
+    exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
+    assert abs(dz) < 0.01
+    assert abs(du) < 0.01
+    assert abs(u1 / exact_us - 1.0) < 0.05
+
+
+@pytest.mark.parametrize("scheme", ["dual"])
+def test_film_free_surface_steady_with_antuono_diffusion(scheme):
+    # The presets' shifting (delta-plus, consistent, spread) with Antuono's density
+    # diffusion (numerics.density_diffusion_scheme: antuono, sph.diffusion), which
+    # diffuses no linear density field: the film must hold its volume and its speed as
+    # with Fourtakas's. Tolerances as above.
+    dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
+                                      shifting_scheme="delta-plus", spread=True,
+                                      diffusion_scheme="antuono")
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.01
     assert abs(du) < 0.01
