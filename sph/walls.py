@@ -47,8 +47,10 @@ unit normal ``n_b`` and its depth ``d_b`` behind the surface.
   size, 2026-12-24, with the measurements and the choice of ``eps``). Scaled by the
   particle's own pressure, it carries what the wall's pressure carries. The campaign's
   presets (h/dp 1.3) keep it off: there it speeds the control by an amount not shown to
-  vanish with dp (U_s +2.1 mm/s at `medium`) and lifts the peak density variation just
-  above c0: auto's 0.5 % (README, same section).
+  vanish with dp (U_s +4.5, +2.4, +2.1 and +1.6 mm/s at 8, 4, 2 and 1 mm, under the
+  body's definitions before 2026-12-25), a disordered exact film is closer to exact
+  without it, and it lifts the peak density variation just above c0: auto's 0.5 %
+  (README, same section).
 """
 from ._jit import formula
 
