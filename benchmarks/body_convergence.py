@@ -14,6 +14,9 @@ halving) and prints, per level, with the observed order and the Richardson estim
   a depth that does not count the top particle's position;
 * the mean stress norm of the surge's floor layer ``0 <= z < dp`` over the bed zone
   ``0 < x < L_b``, all of it and only the part at least 30, 50, 80 mm behind the front;
+* the stress under the surge's nose: the largest stress norm and the 90th percentile of
+  the surge's floor layer (``z < max(dp, 4 mm)``) within 20 mm of the front, at 3, 5 and
+  8 s;
 * where the surge's volume is at 10 s, per 5 cm along the channel.
 
 Usage (from the repository root; a few seconds per level)::
@@ -34,6 +37,9 @@ from analysis.frames import SURGE, open_frames, particle_mass, run_meta
 TIMES = (6.0, 8.0, 10.0)
 WINDOWS = ((5.0, 10.0), (6.0, 10.0), (8.0, 10.0))
 LAGS = (0.0, 0.03, 0.05, 0.08)
+NOSE_TIMES = (3.0, 5.0, 8.0)
+NOSE_LENGTH = 0.02  # m behind the front
+NOSE_LAYER = 0.004  # m, the floor layer's least height (one coarse spacing)
 
 
 def level(run_dir: Path) -> dict:
@@ -81,6 +87,13 @@ def level(run_dir: Path) -> dict:
         name = ("all of it (the former |tau|_i)" if lag == 0
                 else f">= {lag * 1e3:g} mm behind the front")
         out[f"floor-layer stress, {name} [Pa]"] = float(samples.mean()) if samples.size else np.nan
+    for when in NOSE_TIMES:
+        k = int(np.argmin(np.abs(t - when)))
+        nose = (np.isfinite(X[k]) & surge & (X[k] > xf[k] - NOSE_LENGTH)
+                & (Z[k] < max(dp, NOSE_LAYER)))
+        out[f"stress under the nose at {when:g} s, largest [Pa]"] = float(S[k][nose].max())
+        out[f"stress under the nose at {when:g} s, 90th percentile [Pa]"] = float(
+            np.percentile(S[k][nose], 90))
     k = int(np.argmin(np.abs(t - 10.0)))
     ok = np.isfinite(X[k]) & surge
     edges = np.arange(-1.20, 0.151, 0.05)
