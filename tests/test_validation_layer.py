@@ -72,6 +72,21 @@ def layer_thickness(st: Stepper) -> float:
     return float(2.0 * st.pa.z[fl].mean())
 
 
+def hydrostatic_deviation(st: Stepper, dp: float) -> np.ndarray:
+    """Per row of height ``dp`` from the floor, the mean of ``p - rho g cos(theta) (H -
+    z)`` [Pa], ``H`` the `layer_thickness`: the exact film's pressure is hydrostatic with
+    zero at its surface (NaN for a row that is empty at this instant)."""
+    fl = st.pa.kind == 0
+    z, p = st.pa.z[fl], st.pa.p[fl]
+    dev = p - RHO * G_EARTH * math.cos(math.radians(F_SLOPE)) * (layer_thickness(st) - z)
+    rows = np.floor(z / dp).astype(int)
+    n = int(rows.max()) + 1
+    total = np.bincount(rows, weights=dev, minlength=n)
+    count = np.bincount(rows, minlength=n)
+    with np.errstate(invalid="ignore"):
+        return total / count
+
+
 def surface_speed(st: Stepper) -> float:
     """Mean down-slope speed of the top ``LENGTH_DP`` particles (the surface row)."""
     fl = st.pa.kind == 0
@@ -181,6 +196,16 @@ def test_film_40_layers(scheme):
 
 
 F_SAMPLES = 25    # surface samples over the window, every 0.05 s
+# The film's pressure is hydrostatic (zero at the surface): each row's mean over the
+# window within 2 % of the floor's 358 Pa. Measured 2026-12-25 (dual, the presets'
+# shifting, over the window 1.2-2.4 s): at most 2.6 Pa under Fourtakas's diffusion,
+# 3.9 Pa under Antuono's. The surge's free surface after the dam break sits 50-80 Pa
+# below it at 4-1 mm (README, Antuono's density diffusion), which this bound would catch.
+F_PRESSURE_TOL = 0.02
+
+
+def _floor_pressure() -> float:
+    return RHO * G_EARTH * math.cos(math.radians(F_SLOPE)) * F_DEPTH
 
 
 def test_layer_thickness_of_the_initial_film_is_its_depth():
@@ -208,12 +233,13 @@ def _film_surface_window(consistent: bool, scheme: str = "acoustic",
                         diffusion_scheme=diffusion_scheme)
     run_to(st, F_T_END)
     ts = np.linspace(F_T_END, 2.0 * F_T_END, F_SAMPLES)
-    zs, tops, us = [], [], []
+    zs, tops, us, devs = [], [], [], []
     for t in ts:
         run_to(st, t)
         zs.append(layer_thickness(st) / dp)
         tops.append(surface_height(st, dp) / dp)
         us.append(surface_speed(st))
+        devs.append(hydrostatic_deviation(st, dp))
     dz = np.polyfit(ts, zs, 1)[0] * F_T_END
     dtop = np.polyfit(ts, tops, 1)[0] * F_T_END
     du = np.polyfit(ts, us, 1)[0] * F_T_END / float(np.mean(us))
@@ -222,7 +248,10 @@ def _film_surface_window(consistent: bool, scheme: str = "acoustic",
           f"thickness trend {dz:+.4f} dp (top row {dtop:+.4f} dp), surface speed trend "
           f"{100 * du:+.2f} % between t = {F_T_END} and {2 * F_T_END} s (mean thickness "
           f"{np.mean(zs):.4f} dp, speed {np.mean(us):.5f} m/s)")
-    return dz, du, us[-1]
+    dev = np.mean(devs, axis=0)
+    print("pressure - hydrostatic per row from the floor, mean over the window [Pa]: "
+          + " ".join(f"{v:+.1f}" for v in dev))
+    return dz, du, us[-1], float(np.nanmax(np.abs(dev)))
 
 
 def test_film_free_surface_steady_with_consistent_shifting(scheme):
@@ -234,7 +263,7 @@ def test_film_free_surface_steady_with_consistent_shifting(scheme):
     # dp of thickness (0.4 % of u_s, u_s ~ h_0^4) and 0.5 % of surface speed over that
     # window, and the speed within 5 % of the capped solution as in the shifting-free
     # test.
-    dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme)
+    dz, du, u1, _ = _film_surface_window(consistent=True, scheme=scheme)
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.02
     assert abs(du) < 0.005
@@ -248,7 +277,7 @@ def test_film_free_surface_steady_with_consistent_delta_plus_shifting(scheme):
     # -0.54 % (the top row's height +0.0071 and +0.0015 dp). Tolerances: the issue's
     # 0.01 dp; 1 % of surface speed (0.01 dp is 0.2 % of u_s ~ h^4, and 1 % still fails
     # the plain schemes' +2.5 to +4.8 %); 5 % of the capped exact speed as above.
-    dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
+    dz, du, u1, _ = _film_surface_window(consistent=True, scheme=scheme,
                                       shifting_scheme="delta-plus")
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.01
@@ -263,12 +292,13 @@ def test_film_free_surface_steady_with_spread_consistent_delta_plus_shifting(sch
     # sum: the film's volume must hold as well. Measured 2026-12-18, thickness trend over
     # 1.2-2.4 s: dual -0.0028 dp and -0.32 % surface speed (acoustic -0.0035 dp, -0.22 %;
     # dual only here, the production scheme). Tolerances as above.
-    dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
-                                      shifting_scheme="delta-plus", spread=True)
+    dz, du, u1, dev = _film_surface_window(consistent=True, scheme=scheme,
+                                           shifting_scheme="delta-plus", spread=True)
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.01
     assert abs(du) < 0.01
     assert abs(u1 / exact_us - 1.0) < 0.05
+    assert dev < F_PRESSURE_TOL * _floor_pressure()
 
 
 @pytest.mark.parametrize("scheme", ["dual"])
@@ -277,13 +307,14 @@ def test_film_free_surface_steady_with_antuono_diffusion(scheme):
     # diffusion (numerics.density_diffusion_scheme: antuono, sph.diffusion), which
     # diffuses no linear density field: the film must hold its volume and its speed as
     # with Fourtakas's. Tolerances as above.
-    dz, du, u1 = _film_surface_window(consistent=True, scheme=scheme,
-                                      shifting_scheme="delta-plus", spread=True,
-                                      diffusion_scheme="antuono")
+    dz, du, u1, dev = _film_surface_window(consistent=True, scheme=scheme,
+                                           shifting_scheme="delta-plus", spread=True,
+                                           diffusion_scheme="antuono")
     exact_us = exact.capped_film_surface_speed(F_DEPTH, F_SLOPE, TAU_Y, K, N, F_MU_REG, RHO)
     assert abs(dz) < 0.01
     assert abs(du) < 0.01
     assert abs(u1 / exact_us - 1.0) < 0.05
+    assert dev < F_PRESSURE_TOL * _floor_pressure()
 
 
 @pytest.mark.xfail(strict=True, reason="known defect of the default (plain) shifting: it "
@@ -295,7 +326,7 @@ def test_film_free_surface_steady_with_antuono_diffusion(scheme):
                    "answer (test_consistent_shifting_keeps_the_flow), so it is off by "
                    "default")
 def test_film_free_surface_steady_with_default_shifting(scheme):
-    dz, du, _ = _film_surface_window(consistent=False, scheme=scheme)
+    dz, du, _, _ = _film_surface_window(consistent=False, scheme=scheme)
     assert abs(dz) < 0.02
     assert abs(du) < 0.005
 
