@@ -24,13 +24,16 @@ Usage (from the repository root; seconds per level, a minute at ``fine``)::
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
 
-from analysis.convergence import richardson
 from analysis.diagnostics import fronts
 from analysis.frames import BED, open_frames, particle_mass, run_meta
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from body_convergence import ladder_line  # noqa: E402
 
 TIMES = (4.0, 5.0, 6.0, 8.0, 10.0)
 EARLY = (3.0, 4.0, 5.0)
@@ -103,16 +106,7 @@ def main(argv: list[str] | None = None) -> int:
         if name == "dp":
             continue
         vals = np.array([lv[name] for lv in levels], float)
-        line = f"{name:48s} " + " / ".join(f"{v:7.2f}" for v in vals)
-        if len(vals) >= 3 and np.isfinite(vals[-3:]).all():
-            fr, p = richardson(vals, dp)
-            if np.isfinite(p):
-                err = np.abs(vals - fr) / abs(fr) * 100
-                line += f"   p {float(p):5.2f}  f_R {float(fr):7.2f}  errors " + " / ".join(
-                    f"{e:.1f}" for e in err) + " %"
-            else:
-                line += "   no order observed"
-        print(line)
+        print(ladder_line(name, vals, dp, width=48))
     return 0
 
 

@@ -102,6 +102,22 @@ def level(run_dir: Path) -> dict:
     return out
 
 
+def ladder_line(name: str, vals: np.ndarray, dp: np.ndarray, width: int = 58,
+                skip_order: bool = False) -> str:
+    """One printed row: ``name``, its value at each level, and where the finest three
+    converge monotonically the observed order, the Richardson estimate and each level's
+    error (`analysis.convergence.richardson`); "no order observed" where they do not."""
+    line = f"{name:{width}s} " + " / ".join(f"{v:7.2f}" for v in vals)
+    if skip_order or len(vals) < 3 or not np.isfinite(vals[-3:]).all():
+        return line
+    fr, p = richardson(vals, dp)
+    if not np.isfinite(p):
+        return line + "   no order observed"
+    err = np.abs(vals - fr) / abs(fr) * 100
+    return line + f"   p {float(p):5.2f}  f_R {float(fr):7.2f}  errors " + " / ".join(
+        f"{e:.1f}" for e in err) + " %"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("runs", nargs="+", type=Path, help="control run folders, coarse to fine")
@@ -113,13 +129,7 @@ def main(argv: list[str] | None = None) -> int:
         if name in ("dp", "profile"):
             continue
         vals = np.array([lv[name] for lv in levels], float)
-        line = f"{name:58s} " + " / ".join(f"{v:7.2f}" for v in vals)
-        if len(vals) >= 3 and "first frame" not in name:
-            fr, p = richardson(vals, dp)
-            err = np.abs(vals - fr) / abs(fr) * 100
-            line += f"   p {float(p):5.2f}  f_R {float(fr):7.2f}  errors " + " / ".join(
-                f"{e:.1f}" for e in err) + " %"
-        print(line)
+        print(ladder_line(name, vals, dp, skip_order="first frame" in name))
     print("\nsurge volume per length [mm] at 10 s, per 5 cm from x:")
     for i, x0 in enumerate(levels[0]["profile"][0]):
         print(f"  {x0:+.2f} m  " + " / ".join(f"{lv['profile'][1][i]:6.2f}" for lv in levels))
