@@ -2,11 +2,13 @@
 ``rho0 g cos(theta)`` times each particle's depth, over a control's segment.
 
 A research measurement (issue 17: README *Convergence*, "Antuono's density diffusion"),
-not part of the package. At a free surface the pressure is zero and in a slowly varying
-layer it grows hydrostatically with depth; a layer whose carried densities have drifted
-below that is in tension. Per frame, in the body upstream of the bed (``-0.9 < x < -0.1
-m`` by default), each surge particle's depth is measured from the highest particle of its
-10 mm column plus ``dp / 2`` (the surface above the top particle's centre), and the mean of
+not part of the package. In a slowly varying Newtonian layer the pressure is zero at the
+free surface and grows hydrostatically with depth. A stretching viscoplastic layer's is
+not: its traction-free surface carries its extensional normal stress, ``p = tau_zz``
+(``benchmarks/surface_stress.py`` measures that balance). Per frame, in the body
+upstream of the bed (``-0.9 < x < -0.1 m`` by default), each surge particle's depth is
+measured from the highest particle of its 10 mm column plus ``dp / 2`` (the surface
+above the top particle's centre), and the mean of
 ``p - rho0 g cos(theta) depth`` is taken over the particles less than ``LAYER`` (4 mm)
 or ``dp``, whichever is more, below that surface, and over the rest of the body.
 Printed at whole segment seconds for each run given.
@@ -31,6 +33,16 @@ COLUMN = 0.01  # m, the width of the columns whose highest particle marks the su
 LAYER = 0.004  # m below the surface: the free-surface layer
 
 
+def depth_below_surface(x: np.ndarray, z: np.ndarray, dp: float) -> np.ndarray:
+    """Each particle's depth [m] below the surface of its ``COLUMN``: the highest
+    particle's ``z`` there plus ``dp / 2``."""
+    col = np.floor(x / COLUMN).astype(int)
+    _, inv = np.unique(col, return_inverse=True)
+    top = np.full(inv.max() + 1, -np.inf)
+    np.maximum.at(top, inv, z)
+    return top[inv] + dp / 2 - z
+
+
 def deviation(x: np.ndarray, z: np.ndarray, p: np.ndarray, dp: float, rho_g_cos: float,
               body: tuple[float, float] = BODY) -> tuple[float, float]:
     """Mean ``p - rho_g_cos * depth`` [Pa] of the surface layer (depth under ``LAYER``
@@ -38,11 +50,7 @@ def deviation(x: np.ndarray, z: np.ndarray, p: np.ndarray, dp: float, rho_g_cos:
     ``COLUMN`` plus ``dp / 2``."""
     s = np.isfinite(x) & (x > body[0]) & (x < body[1])
     x, z, p = x[s], z[s], p[s]
-    col = np.floor(x / COLUMN).astype(int)
-    _, inv = np.unique(col, return_inverse=True)
-    top = np.full(inv.max() + 1, -np.inf)
-    np.maximum.at(top, inv, z)
-    depth = top[inv] + dp / 2 - z
+    depth = depth_below_surface(x, z, dp)
     dev = p - rho_g_cos * depth
     layer = depth < max(LAYER, dp)
     rest = float(dev[~layer].mean()) if (~layer).any() else np.nan
