@@ -25,7 +25,12 @@ present code:
   at h/dp 2.8; ``wall_hold_2_gate_kept`` from the preset's own gate (its arrival printed);
 * segment-only changes to what packs the surge: ``density_diffusion_D`` (delta D = 0,
   0.05, 0.2 instead of 0.1), ``shifting_off`` and ``antuono`` (Antuono's density
-  diffusion, ``numerics.density_diffusion_scheme``).
+  diffusion, ``numerics.density_diffusion_scheme``);
+* the step sequence perturbed, nothing else: ``dambreak_output_T`` (the dam break's
+  frames every T = 0.1, 0.125, 0.2 s instead of 0.25 s, then the control from it) and
+  ``segment_output_T`` (the control's frames every T = 0.025, 0.04 s instead of 0.05 s,
+  from the base dam break). Steps are evened to the output times, so these take other
+  steps; their spread is the numbers' run-to-run scatter at the preset.
 
 Each control is reduced as the workflow does (``python -m analysis diagnostics``) and
 held against the study's timeline (`analysis.timeline`, ``config/observations.tsv``).
@@ -132,6 +137,17 @@ VARIANTS: dict[str, tuple[dict | None, bool, dict]] = {
     # Antuono's density diffusion in the segment only (README *Convergence*, "Antuono's
     # density diffusion"): no linear density field diffused
     "antuono": (None, False, {"numerics": {"density_diffusion_scheme": "antuono"}}),
+    # the step sequence perturbed, nothing else: the advection steps are evened to the
+    # output times (`sph.integrate`), so another output interval takes other steps. In
+    # the dam break (its frames are not reduced) this perturbs the surge the control
+    # starts from; in the segment, the control alone (its frames are reduced, so finer
+    # intervals only: the body's 8-10 s average keeps at least its 41 frames). The
+    # spread of these is the numbers' run-to-run scatter at the preset (README
+    # *Convergence*, "How far a perturbation moves the numbers")
+    **{f"dambreak_output_{dt:g}": ({"time": {"output_interval": dt}}, False, {})
+       for dt in (0.1, 0.125, 0.2)},
+    **{f"segment_output_{dt:g}": (None, False, {"time": {"output_interval": dt}})
+       for dt in (0.025, 0.04)},
 }
 TIMES = (2.0, 4.0, 8.0, 10.0)
 
