@@ -9,6 +9,10 @@ plan: config/plans/quickstart.tsv
 # least 3 particles across its bed, with a dam break, a gate and a control per preset used
 resolution: coarse
 auto_presets: [coarse, medium, fine]
+# numerics keys merged over every preset's in the flume campaign's runs, each preset's
+# gate then its calibration row for this override (README "A numerics override"), e.g.
+# --configfile config/config.yaml config/numerics/antuono.yaml; {}: the presets' own
+numerics: {}
 # the calibrated gate of each preset (sph calibrate --record writes its row; README
 # "Calibration"), read where flume.x_gate is calibrated
 calibration: config/calibration.tsv

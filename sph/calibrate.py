@@ -201,24 +201,35 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
     return out
 
 
-# The calibrated gates, one row per resolution preset (config/calibration.tsv): the
-# campaign workflow reads its preset's row (config flume.x_gate: calibrated), and
-# `sph calibrate --record TSV --preset NAME` writes it, so no gate is copied by hand.
+# The calibrated gates, one row per resolution preset and numerics override
+# (config/calibration.tsv): the campaign workflow reads its preset's row (config
+# flume.x_gate: calibrated) for its `numerics` override (none: the preset's own), and
+# `sph calibrate --record TSV --preset NAME [--numerics YAML]` writes it, so no gate is
+# copied by hand.
 TABLE_COLUMNS = ("preset", "x_gate", "t_target_s", "x_target_m", "trial_arrival_s",
                  "verified_arrival_s", "rounding_uncertainty_s", "dp", "dambreak_digest",
-                 "code_version", "date")
+                 "code_version", "date", "numerics")
 TABLE_HEADER = """\
 # The flume's gate x_gate per resolution preset, calibrated against the study's dam-break
 # arrival (config/observations.tsv, row dambreak_arrival) by
 #   sph calibrate RUN_FILE -o OUTDIR --record config/calibration.tsv --preset PRESET
 # (README "Calibration"), which writes its preset's row. The workflow reads the row of the
 # preset each run uses (config/config.yaml: flume.x_gate: calibrated; a number there
-# overrides every preset). trial_arrival_s: when the trial run's front reached x_target
-# (from the trial's gate); verified_arrival_s: from the calibrated gate (empty without
-# the verification run); rounding_uncertainty_s: dp / 2 of travel at the front's speed;
-# dambreak_digest: what the gate was calibrated for (the dam break's material, gravity,
-# numerics and flume but its gate; the workflow warns when its preset's differs).
+# overrides every preset). numerics: the campaign's numerics override (config key
+# numerics; sph calibrate --numerics) the gate was calibrated under, as JSON, empty for the
+# preset's own numerics; each (preset, numerics) has one row. trial_arrival_s: when the
+# trial run's front reached x_target (from the trial's gate); verified_arrival_s: from
+# the calibrated gate (empty without the verification run); rounding_uncertainty_s:
+# dp / 2 of travel at the front's speed; dambreak_digest: what the gate was calibrated
+# for (the dam break's material, gravity, numerics and flume but its gate; the workflow
+# warns when its preset's differs).
 """
+
+
+def numerics_key(numerics: dict | None) -> str:
+    """The calibration table's ``numerics`` cell of an override: canonical JSON (sorted
+    keys), empty for none (the preset's own numerics)."""
+    return json.dumps(numerics, sort_keys=True) if numerics else ""
 
 
 def dambreak_digest(config: dict) -> str:
@@ -232,9 +243,9 @@ def dambreak_digest(config: dict) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
-def read_calibration_table(path: str | Path) -> dict[str, dict]:
-    """The calibration table's rows by preset name (``x_gate`` and the times as floats)."""
-    path = Path(path)
+def _table_rows(path: Path) -> list[dict]:
+    """Every row of the calibration table, ``x_gate`` as a float and ``numerics`` as its
+    canonical cell ('' in a table without the column)."""
     try:
         lines = [ln for ln in path.read_text().splitlines()
                  if ln.strip() and not ln.lstrip().startswith("#")]
@@ -245,34 +256,59 @@ def read_calibration_table(path: str | Path) -> dict[str, dict]:
     if rows and not {"preset", "x_gate"} <= set(rows[0]):
         raise CalibrationError(f"calibration table {path}: columns must include preset, "
                                "x_gate")
-    out = {}
+    out, seen = [], set()
     for r in rows:
         try:
-            out[r["preset"]] = {**r, "x_gate": float(r["x_gate"])}
+            over = json.loads(r.get("numerics") or "null")
+        except ValueError:
+            over = "not JSON"
+        if over is not None and not isinstance(over, dict):
+            raise CalibrationError(f"calibration table {path}: preset {r['preset']!r} has "
+                                   f"numerics {r.get('numerics')!r}, not a JSON mapping")
+        try:
+            row = {**r, "x_gate": float(r["x_gate"]), "numerics": numerics_key(over)}
         except (TypeError, ValueError):
             raise CalibrationError(f"calibration table {path}: preset {r['preset']!r} has "
                                    f"x_gate {r['x_gate']!r}, not a number") from None
+        key = (row["preset"], row["numerics"])
+        if key in seen:
+            raise CalibrationError(f"calibration table {path}: two rows of preset "
+                                   f"{key[0]!r} with numerics {key[1] or '(none)'}")
+        seen.add(key)
+        out.append(row)
     return out
 
 
-def calibrated_gate(path: str | Path, preset: str) -> float:
-    """``x_gate`` of ``preset`` from the calibration table; a clear error if it has none."""
-    rows = read_calibration_table(path)
+def read_calibration_table(path: str | Path, numerics: dict | None = None) -> dict[str, dict]:
+    """The calibration table's rows by preset name (``x_gate`` and the times as floats)
+    for the numerics override ``numerics`` (None: the presets' own numerics)."""
+    key = numerics_key(numerics)
+    return {r["preset"]: r for r in _table_rows(Path(path)) if r["numerics"] == key}
+
+
+def calibrated_gate(path: str | Path, preset: str, numerics: dict | None = None) -> float:
+    """``x_gate`` of ``preset`` (under the numerics override ``numerics``) from the
+    calibration table; a clear error if it has none."""
+    rows = read_calibration_table(path, numerics)
     if preset not in rows:
+        under = f" under numerics {numerics_key(numerics)}" if numerics else ""
+        flag = f" --numerics '{numerics_key(numerics)}'" if numerics else ""
         raise CalibrationError(
-            f"no calibrated x_gate for preset {preset!r} in {path} (calibrated: "
+            f"no calibrated x_gate for preset {preset!r}{under} in {path} (calibrated: "
             f"{', '.join(sorted(rows)) or 'none'}): run `sph calibrate RUN_FILE -o OUTDIR "
-            f"--record {path} --preset {preset}` with the preset's dam-break run file, or "
-            "give flume.x_gate a number")
+            f"--record {path} --preset {preset}{flag}` with the preset's dam-break run "
+            "file, or give flume.x_gate a number")
     return rows[preset]["x_gate"]
 
 
-def gate_mismatch(path: str | Path, preset: str, config: dict) -> str | None:
-    """Why ``preset``'s calibrated gate may not fit the dam break ``config`` (resolved run
-    file): its row was calibrated for another material, gravity, flume or numerics (a
-    changed preset, say a shifting scheme, moves the front's arrival); None when the
-    digests agree or the row has none (a row of an older table)."""
-    row = read_calibration_table(path).get(preset)
+def gate_mismatch(path: str | Path, preset: str, config: dict,
+                  numerics: dict | None = None) -> str | None:
+    """Why ``preset``'s calibrated gate (its row for the numerics override ``numerics``)
+    may not fit the dam break ``config`` (resolved run file): its row was calibrated for
+    another material, gravity, flume or numerics (a changed preset, say a shifting
+    scheme, moves the front's arrival); None when the digests agree or the row has none
+    (a row of an older table)."""
+    row = read_calibration_table(path, numerics).get(preset)
     recorded = (row or {}).get("dambreak_digest") or ""
     if not recorded or recorded == dambreak_digest(config):
         return None
@@ -282,16 +318,19 @@ def gate_mismatch(path: str | Path, preset: str, config: dict) -> str | None:
 
 
 def record_calibration(path: str | Path, preset: str, rec: dict,
-                       date: str | None = None) -> None:
-    """Write (or replace) ``preset``'s row of the calibration table from a `calibrate`
-    record, atomically; the other presets' rows are kept as they were, and so is the
-    table's comment header (its notes), `TABLE_HEADER` for a new table."""
+                       date: str | None = None, numerics: dict | None = None) -> None:
+    """Write (or replace) ``preset``'s row for the numerics override ``numerics`` (None:
+    the preset's own numerics) of the calibration table from a `calibrate` record,
+    atomically; the other rows are kept as they were, and so is the table's comment
+    header (its notes), `TABLE_HEADER` for a new table."""
     import datetime
 
     from .io import atomic_path
 
     path = Path(path)
-    rows = read_calibration_table(path) if path.exists() else {}
+    key = numerics_key(numerics)
+    rows = {(r["preset"], r["numerics"]): r
+            for r in (_table_rows(path) if path.exists() else [])}
     header = TABLE_HEADER
     if path.exists():
         lines = path.read_text().splitlines(keepends=True)
@@ -304,9 +343,10 @@ def record_calibration(path: str | Path, preset: str, rec: dict,
         return "" if v is None or (isinstance(v, float) and not math.isfinite(v)) \
             else f"{v:.6g}"
 
-    rows[preset] = {
-        "preset": preset, "x_gate": fmt(rec["x_gate"]), "t_target_s": fmt(obs["t_s"]),
-        "x_target_m": fmt(obs["x_m"]), "trial_arrival_s": fmt(rec["trial_arrival_s"]),
+    rows[(preset, key)] = {
+        "preset": preset, "numerics": key, "x_gate": fmt(rec["x_gate"]),
+        "t_target_s": fmt(obs["t_s"]), "x_target_m": fmt(obs["x_m"]),
+        "trial_arrival_s": fmt(rec["trial_arrival_s"]),
         "verified_arrival_s": fmt(rec.get("verified_arrival_s")),
         "rounding_uncertainty_s": fmt(rec["rounding_uncertainty_s"]),
         "dp": fmt(float(rec["config"]["numerics"]["dp"])),

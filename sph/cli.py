@@ -69,13 +69,15 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_calibrate(args) -> int:
+    import yaml
+
     from .calibrate import (
         CalibrationError,
         CalibrationRunFailed,
         calibrate,
         record_calibration,
     )
-    from .config import ConfigError, load
+    from .config import ConfigError, load, merge, validate
     if _bad_numbers("sph calibrate", args):
         return EXIT_BAD_CONFIG
     if (args.record is None) != (args.preset is None):
@@ -86,13 +88,27 @@ def _cmd_calibrate(args) -> int:
         print(f"sph calibrate: --preset {args.preset!r}: a preset name is lower-case letters "
               "(config/presets/<name>.yaml)", file=sys.stderr)
         return EXIT_BAD_CONFIG
+    numerics = None
+    if args.numerics is not None:
+        try:
+            numerics = yaml.safe_load(args.numerics)
+        except yaml.YAMLError as exc:
+            numerics = exc
+        if not isinstance(numerics, dict) or not numerics:
+            print(f"sph calibrate: --numerics {args.numerics!r}: give a non-empty YAML "
+                  "mapping of numerics keys, e.g. '{density_diffusion_scheme: antuono}'",
+                  file=sys.stderr)
+            return EXIT_BAD_CONFIG
     try:
         cfg = load(args.run_file)
+        if numerics is not None:   # the campaign's override, as the workflow applies it
+            cfg = validate(merge(cfg, {"numerics": numerics}),
+                           source=f"{args.run_file} with --numerics {args.numerics}")
         rec = calibrate(cfg, args.output, args.observations, threads=args.threads,
                         verify=not args.no_verify, progress=args.progress,
                         resume=args.resume)
         if args.record is not None:
-            record_calibration(args.record, args.preset, rec)
+            record_calibration(args.record, args.preset, rec, numerics=numerics)
     except (ConfigError, CalibrationError) as exc:
         print(f"sph calibrate: {exc}", file=sys.stderr)
         return EXIT_FAILED_RUN if isinstance(exc, CalibrationRunFailed) else EXIT_BAD_CONFIG
@@ -306,6 +322,10 @@ def build_parser() -> argparse.ArgumentParser:
                    "(config/calibration.tsv, which the workflow reads); with --preset")
     k.add_argument("--preset", metavar="NAME", default=None,
                    help="the resolution preset the run file uses (its row of --record)")
+    k.add_argument("--numerics", metavar="YAML", default=None,
+                   help="numerics keys merged over the run file's, as the campaign "
+                   "config's numerics override does, e.g. '{density_diffusion_scheme: "
+                   "antuono}'; the row of --record is the preset's for that override")
     k.add_argument("--threads", type=int, default=None, help="numba threads (default: all)")
     k.add_argument("--progress", choices=["auto", "bar", "log", "none"], default="none",
                    help="progress display of the runs (default none)")

@@ -201,3 +201,78 @@ def test_a_gate_calibrated_for_another_dam_break_is_named(tmp_path):
     record_calibration(table, "coarse", rec)
     assert table.read_text().startswith("# a note of the team's\n" + TABLE_HEADER + "preset")
     assert read_calibration_table(table)["smoke"]["x_gate"] == -1.2
+
+
+def test_a_numerics_override_has_its_own_row(tmp_path):
+    # the campaign's numerics override (config numerics; sph calibrate --numerics) moves
+    # the dam break's front (Antuono's diffusion: one lattice step of gate at 8, 4, 2 mm),
+    # so its gate is a row of its own beside the preset's; the key is canonical JSON, the
+    # same whatever the order of the override's keys
+    from sph.calibrate import numerics_key
+    from sph.config import load
+    cfg = load(_dambreak(tmp_path, -1.26))
+    rec = {"x_gate": -1.2, "trial_arrival_s": 2.3, "rounding_uncertainty_s": 0.05,
+           "code_version": "test", "config": cfg,
+           "observation": {"t_s": 2.4, "x_m": -0.083}}
+    over = {"density_diffusion_scheme": "antuono", "wall_hold": 2.0}
+    assert numerics_key(over) == numerics_key(dict(reversed(over.items())))
+    assert numerics_key(None) == numerics_key({}) == ""
+    table = tmp_path / "calibration.tsv"
+    record_calibration(table, "smoke", rec)
+    record_calibration(table, "smoke", {**rec, "x_gate": -1.21}, numerics=over)
+    assert calibrated_gate(table, "smoke") == -1.2
+    assert calibrated_gate(table, "smoke", dict(reversed(over.items()))) == -1.21
+    record_calibration(table, "smoke", {**rec, "x_gate": -1.22}, numerics=over)  # replaced
+    assert calibrated_gate(table, "smoke", over) == -1.22
+    assert calibrated_gate(table, "smoke") == -1.2
+    assert len(table.read_text().splitlines()) - TABLE_HEADER.count("\n") == 3
+    with pytest.raises(CalibrationError, match="preset 'smoke' under numerics .*antuono.*"
+                       "--numerics"):
+        calibrated_gate(table, "smoke", {"density_diffusion_scheme": "antuono"})
+    # a table of before the column reads as the presets' own rows
+    table.write_text("preset\tx_gate\nsmoke\t-1.2\n")
+    assert calibrated_gate(table, "smoke") == -1.2
+    assert read_calibration_table(table, over) == {}
+    for cells, why in ((("smoke", "", "-1.2"), ("smoke", "", "-1.3")), "two rows"), \
+                      ((("smoke", "[1, 2]", "-1.2"),), "not a JSON mapping"):
+        table.write_text("preset\tnumerics\tx_gate\n" + "".join("\t".join(c) + "\n"
+                                                                for c in cells))
+        with pytest.raises(CalibrationError, match=why):
+            read_calibration_table(table)
+
+
+def test_sph_calibrate_applies_and_records_its_numerics_override(tmp_path, monkeypatch,
+                                                                capsys):
+    # --numerics merges the keys over the run file's numerics (as the workflow's config
+    # numerics does) before calibrating, and writes the row of that override, its digest
+    # the merged dam break's; a bad override is refused before any run
+    import sph.calibrate
+    seen = []
+
+    def fake(cfg, outdir, observations, **kw):
+        seen.append(cfg)
+        return {"x_gate": -1.25, "x_gate_trial": -1.26, "travel_at_target_m": 1.1,
+                "front_speed_at_target_m_per_s": 0.05, "rounding_uncertainty_s": 0.04,
+                "trial_arrival_s": 2.3, "code_version": "test", "config": cfg,
+                "observation": {"t_s": 2.4, "x_m": -0.083}}
+
+    monkeypatch.setattr(sph.calibrate, "calibrate", fake)
+    table = tmp_path / "calibration.tsv"
+    run_file = str(_dambreak(tmp_path, -1.26))
+    assert main(["calibrate", run_file, "-o", str(tmp_path / "a"), "--record", str(table),
+                 "--preset", "smoke", "--numerics",
+                 "{density_diffusion_scheme: antuono}"]) == 0
+    (cfg,) = seen
+    assert cfg["numerics"]["density_diffusion_scheme"] == "antuono"
+    assert cfg["numerics"]["dp"] == 0.008                 # the rest of the run file's kept
+    over = {"density_diffusion_scheme": "antuono"}
+    assert calibrated_gate(table, "smoke", over) == -1.25
+    assert read_calibration_table(table) == {}
+    assert read_calibration_table(table, over)["smoke"]["dambreak_digest"] == \
+        dambreak_digest(cfg)
+    for bad, why in (("[antuono]", "YAML mapping"),
+                     ("{density_diffusion_scheme: bogus}", "density_diffusion_scheme")):
+        assert main(["calibrate", run_file, "-o", str(tmp_path / "b"),
+                     "--numerics", bad]) == 2
+        assert why in capsys.readouterr().err
+    assert len(seen) == 1

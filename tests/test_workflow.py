@@ -311,7 +311,8 @@ def test_every_gate_of_the_repository_fits_its_presets_dam_break(tmp_path):
     # resolved run file (numerics.wall_hold did, 2026-12-24), fails here rather than as a
     # warning in a user's campaign; the convergence target's presets are checked too,
     # the stale row of one of them warned of
-    from sph.calibrate import read_calibration_table
+    # (and so does each numerics override's row, under its override)
+    from sph.calibrate import _table_rows, read_calibration_table
     table = REPO / "config" / "calibration.tsv"
     presets = sorted(p for p, r in read_calibration_table(table).items()
                      if r.get("dambreak_digest"))
@@ -321,6 +322,17 @@ def test_every_gate_of_the_repository_fits_its_presets_dam_break(tmp_path):
                   extra_config={"convergence": conv})
     assert r.returncode == 0, r.stderr + r.stdout
     assert "warning: the x_gate" not in r.stderr
+    for key in sorted({r["numerics"] for r in _table_rows(table)} - {""}):
+        over = json.loads(key)
+        rows = read_calibration_table(table, over)
+        if "coarse" not in rows:   # the default campaign's preset needs its gate
+            continue
+        conv = {"plan": "config/plans/convergence.tsv",
+                "presets": sorted(p for p, r in rows.items() if r.get("dambreak_digest"))}
+        r = snakemake(tmp_path, "-n", "--cores", "2", "convergence",
+                      extra_config={"convergence": conv, "numerics": over})
+        assert r.returncode == 0, r.stderr + r.stdout
+        assert "warning: the x_gate" not in r.stderr, key
     stale = tmp_path / "calibration.tsv"
     stale.write_text(table.read_text().replace(
         read_calibration_table(table)["medium"]["dambreak_digest"], "0123456789ab"))
@@ -345,6 +357,45 @@ def test_a_preset_without_a_gate_is_refused_with_the_way_to_calibrate(tmp_path):
         "resolution": "medium", "calibration": _table(tmp_path, ("coarse",)),
         "flume": flume})
     assert r.returncode == 0, r.stderr
+
+
+def test_a_numerics_override_reaches_the_dam_break_with_its_own_gate(tmp_path):
+    # config numerics (config/numerics/antuono.yaml): merged over the preset's numerics
+    # in the dam break's run file, which starts from the preset's calibration row for
+    # that override, not from the preset's own; without such a row the campaign is
+    # refused with the way to calibrate, while the calibration target itself builds; a
+    # bad key is refused before any job
+    from sph.calibrate import TABLE_COLUMNS, TABLE_HEADER, numerics_key
+    over = {"density_diffusion_scheme": "antuono"}
+    table = tmp_path / "calibration.tsv"
+
+    def write(rows):
+        table.write_text(TABLE_HEADER + "\t".join(TABLE_COLUMNS) + "\n" + "".join(
+            "\t".join({"preset": "smoke", "numerics": k, "x_gate": g}.get(c, "")
+                      for c in TABLE_COLUMNS) + "\n" for k, g in rows))
+
+    write([("", "-1.28"), (numerics_key(over), "-1.304")])
+    cfg = {**SMOKE, "dambreak": {"stop_at_front_x": -0.083, "t_end": 0.01},
+           "numerics": over, "calibration": str(table)}
+    r = snakemake(tmp_path, "--cores", "1", "--until", "dambreak", extra_config=cfg)
+    assert r.returncode == 0, r.stderr[-3000:]
+    (runfile,) = (tmp_path / "results" / "smoke").glob("dambreak-*/run.yaml")
+    run = yaml.safe_load(runfile.read_text())
+    assert run["numerics"]["density_diffusion_scheme"] == "antuono"
+    assert run["numerics"]["dp"] == 0.008 and run["scene"]["x_gate"] == -1.304
+    write([("", "-1.28")])
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config=cfg)
+    assert r.returncode != 0
+    err = r.stdout + r.stderr
+    assert "no calibrated x_gate for preset 'smoke' under numerics" in err
+    assert "results/smoke/calibration/calibration.json" in err
+    r = snakemake(tmp_path, "-n", "--cores", "2", "results/smoke/calibration/calibration.json",
+                  extra_config=cfg)
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert jobs(r.stdout) == {"calibrate": 1}
+    r = snakemake(tmp_path, "-n", "--cores", "2", extra_config={
+        **cfg, "numerics": {"density_diffusion_scheme": "bogus"}})
+    assert r.returncode != 0 and "density_diffusion_scheme" in r.stdout + r.stderr
 
 
 def test_auto_refuses_a_bed_no_preset_resolves(tmp_path):

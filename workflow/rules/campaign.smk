@@ -3,7 +3,10 @@
 
 rule run_table:
     input:
-        dambreaks=[f"{dambreak_dir(res)}/run.json" for res in dict.fromkeys(r for r, _ in RUNS)],
+        # (a function: a preset without a calibrated gate is refused only when this
+        # job is wanted, so its calibration target still builds)
+        dambreaks=lambda w: [f"{dambreak_dir(res)}/run.json"
+                             for res in dict.fromkeys(r for r, _ in RUNS)],
         runs=[f"results/{res}/runs/{rid}/run.json" for res, rid in RUNS],
         campaign=f"results/{RES}/campaign.nc",
         # the discretisation-error table, where there is one: the table is redrawn when

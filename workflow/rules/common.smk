@@ -12,7 +12,7 @@ import pandas as pd
 import yaml
 from snakemake.exceptions import WorkflowError
 
-from sph.config import ConfigError, validate_document, validate_plan_rows
+from sph.config import ConfigError, merge, validate_document, validate_plan_rows
 from sph.config import validate as validate_run_file
 
 REPO = Path(workflow.basedir)
@@ -47,6 +47,11 @@ RES = config["resolution"]
 AUTO_PRESETS = list(config["auto_presets"])
 MIN_BED_LAYERS = 3
 CALIBRATION_TABLE = repo_path(config["calibration"])
+# numerics keys merged over every preset's for the flume campaign's runs (dam breaks,
+# calibrations, downstream segments; not the sensitivity campaign's own plan rows), e.g.
+# --configfile config/numerics/antuono.yaml; each preset's gate is then its
+# calibration-table row for this override. None: the presets' own numerics
+NUMERICS = dict(config.get("numerics") or {}) or None
 _PRESET_CACHE = {}
 
 
@@ -179,17 +184,22 @@ TRIAL_GATE = -1.26
 
 def flume(res, trial=False):
     """The config's flume keys with the gate of preset ``res``: config/calibration.tsv's
-    row when ``x_gate: calibrated`` (sph calibrate --record writes it), else the number;
-    ``trial``: the calibration's trial gate (the row's, else TRIAL_GATE)."""
+    row for the config's numerics override when ``x_gate: calibrated`` (sph calibrate
+    --record writes it), else the number; ``trial``: the calibration's trial gate (the
+    row's, else the preset's own row's, else TRIAL_GATE)."""
     f = dict(config["flume"])
     if f.get("x_gate", "calibrated") == "calibrated":
         try:
-            f["x_gate"] = calibrated_gate(CALIBRATION_TABLE, res)
+            f["x_gate"] = calibrated_gate(CALIBRATION_TABLE, res, NUMERICS)
         except CalibrationError as exc:
             if not trial:
                 refuse(CalibrationError(f"{exc}; or as a rule: snakemake --cores 2 "
-                                        f"results/{res}/calibration/calibration.json"))
-            f["x_gate"] = TRIAL_GATE
+                                        f"results/{res}/calibration/calibration.json "
+                                        "with the same config"))
+            try:      # a nearby start: the gate of the preset's own numerics
+                f["x_gate"] = calibrated_gate(CALIBRATION_TABLE, res)
+            except CalibrationError:
+                f["x_gate"] = TRIAL_GATE
     return f
 
 
@@ -200,7 +210,7 @@ def _base_run(name, res, bed_depth, phases, time, trial=False):
         "scene": {"type": "flume", **flume(res, trial), "bed_depth": bed_depth},
         "phases": phases,
         "gravity": dict(config["gravity"]),
-        "numerics": dict(preset(res)["numerics"]),
+        "numerics": merge(preset(res)["numerics"], NUMERICS or {}),
         "time": {"output_interval": config["output_interval"], **time},
     }
 
@@ -225,15 +235,17 @@ def dambreak_dir(res):
     return _DAMBREAK[res]
 
 
-def downstream_run(wildcards):
-    """A downstream segment's run file: the dam break's plus the plan row's bed."""
+def downstream_run(wildcards, trial=False):
+    """A downstream segment's run file: the dam break's plus the plan row's bed
+    (``trial``: from the calibration's trial gate, `flume`)."""
     row = RUN_ROWS[wildcards.run_id]
     bed = {**config["bed"], "tau_y": float(row["tau_y_b"])}
     bed.setdefault("name", "bed")
     time = dict(config["downstream"])
     restart = time.pop("restart", None)     # the run file's own key, not time's
     run = _base_run(f"{wildcards.run_id}-{wildcards.res}", wildcards.res,
-                    float(row["h_b_mm"]) / 1000.0, [dict(config["surge"]), bed], time)
+                    float(row["h_b_mm"]) / 1000.0, [dict(config["surge"]), bed], time,
+                    trial)
     if restart:
         run["restart"] = dict(restart)
     return run
@@ -259,17 +271,20 @@ def warn_of_gate_mismatch(res):
     (its numerics edited since, or a new numerics key): `sph.calibrate.gate_mismatch`."""
     if config["flume"].get("x_gate", "calibrated") == "calibrated":
         why = gate_mismatch(CALIBRATION_TABLE, res,
-                            validate_run_file(dambreak_run(res, trial=True)))
+                            validate_run_file(dambreak_run(res, trial=True)), NUMERICS)
         if why:
             print(f"warning: {why}: snakemake --cores 2 --force "
                   f"results/{res}/calibration/calibration.json", file=sys.stderr)
 
 
+# (checked from the trial gate where a preset has no calibrated one: its calibration
+# target must still build; a job that needs the gate is refused, `flume`)
 for _res in dict.fromkeys(res for res, _ in RUNS):
     try:
-        validate_run_file(dambreak_run(_res), "the dam-break segment's run file (scene: the "
-                          "config's flume; phases: surge; numerics: "
-                          f"config/presets/{_res}.yaml; time: dambreak)")
+        validate_run_file(dambreak_run(_res, trial=True), "the dam-break segment's run "
+                          "file (scene: the config's flume; phases: surge; numerics: "
+                          f"config/presets/{_res}.yaml and the config's numerics; time: "
+                          "dambreak)")
     except ConfigError as exc:
         refuse(exc)
     warn_of_gate_mismatch(_res)
@@ -282,4 +297,5 @@ for _res in dict.fromkeys(CONV_PRESETS):
 _RUN_RES = dict((rid, res) for res, rid in reversed(RUNS))
 check_run_files(config["plan"], PLAN.to_dict("records"),
                 lambda row: downstream_run(SimpleNamespace(run_id=row["run_id"],
-                                                           res=_RUN_RES[row["run_id"]])))
+                                                           res=_RUN_RES[row["run_id"]]),
+                                           trial=True))

@@ -51,7 +51,8 @@ rule downstream:
 # The gate calibration of a preset (README "Calibration"; sph/calibrate.py), as a rule:
 #   snakemake --cores 2 results/medium/calibration/calibration.json
 # runs the trial dam break and the verification from the calibrated gate, and writes the
-# preset's row of the calibration table (config calibration), which the dam breaks and
+# preset's row of the calibration table (config calibration; the row of the config's
+# numerics override, if it has one), which the dam breaks and
 # downstream runs of that preset then use: their run files (and the dam break's hash)
 # change with it, so they rerun.
 rule calibrate:
@@ -61,6 +62,7 @@ rule calibrate:
     params:
         run=lambda wildcards: dambreak_run(wildcards.res, trial=True),
         table=CALIBRATION_TABLE,
+        numerics=NUMERICS,
         observations=repo_path("config/observations.tsv"),
     threads: 2
     resources:

@@ -17,6 +17,10 @@ properties:
     uniqueItems: true
     default: [coarse, medium, fine]
     description: "the presets resolution auto chooses from, coarsest first"
+  numerics:
+    type: object
+    default: {}
+    description: "numerics keys (sph's run schema, numerics) merged over every preset's for the flume campaign's runs: dam breaks, calibrations and downstream segments (not the sensitivity campaign's plan rows), e.g. {density_diffusion_scheme: antuono} (config/numerics/antuono.yaml); each preset's calibrated gate is then its calibration-table row for this override; the run files built with it are checked against the run schema before any job starts"
   calibration: {type: string, default: config/calibration.tsv, description: "the calibrated gate of each preset (TSV; sph calibrate --record writes it); read where flume.x_gate is calibrated"}
   discretisation_errors: {type: string, default: config/discretisation_errors.tsv, description: "estimated discretisation error of each campaign number per preset (TSV; python -m analysis convergence --errors writes it); the run table quotes it"}
   convergence:
