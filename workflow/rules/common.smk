@@ -273,8 +273,10 @@ def warn_of_gate_mismatch(res):
         why = gate_mismatch(CALIBRATION_TABLE, res,
                             validate_run_file(dambreak_run(res, trial=True)), NUMERICS)
         if why:
+            under = (f" (its row for numerics {json.dumps(NUMERICS, sort_keys=True)}; "
+                     "with the same config)") if NUMERICS else ""
             print(f"warning: {why}: snakemake --cores 2 --force "
-                  f"results/{res}/calibration/calibration.json", file=sys.stderr)
+                  f"results/{res}/calibration/calibration.json{under}", file=sys.stderr)
 
 
 # (checked from the trial gate where a preset has no calibrated one: its calibration
