@@ -262,6 +262,46 @@ def _folders(out: str, rule: str) -> list[str]:
     return sorted(folders)
 
 
+def _priorities(out: str, rule: str) -> dict[str, float]:
+    """The priority of each of a dry run's jobs of ``rule``, by output folder."""
+    found = {}
+    for b in out.split("\nrule ")[1:]:
+        if b.split(":")[0] == rule:
+            lines = [ln.strip() for ln in b.splitlines()]
+            out_line = next(ln for ln in lines if ln.startswith("output:"))
+            pri = [ln for ln in lines if ln.startswith("priority:")]
+            found[out_line.split("output:")[1].split(",")[0].strip().rsplit("/", 1)[0]] = (
+                float(pri[0].split(":")[1]) if pri else 0.0)
+    return found
+
+
+def test_dam_breaks_start_first_then_the_longest_downstream_jobs(tmp_path):
+    # on one machine every dam break (two threads) runs before any downstream job, and the
+    # downstream jobs start longest first (finer preset, then deeper bed), so the
+    # one-thread jobs fill both cores to the end instead of a dam break waiting for two
+    # free cores while one bed runs alone (common.smk, SIMULATION_PRIORITY)
+    r = snakemake(tmp_path, "-n", "--cores", "2", "convergence",
+                  extra_config={"calibration": _table(tmp_path, ("xcoarse", "coarse",
+                                                                 "medium"))})
+    assert r.returncode == 0, r.stderr + r.stdout
+    dambreaks = _priorities(r.stdout, "dambreak")
+    runs = _priorities(r.stdout, "downstream")
+    assert len(dambreaks) == 3 and len(runs) == 9
+    # above the sum of any two downstream jobs: a dam break wins two free cores
+    assert min(dambreaks.values()) > 2 * max(runs.values())
+    order = sorted(runs, key=runs.get, reverse=True)
+    assert order == [f"results/{p}/runs/{i}" for p in ("medium", "coarse", "xcoarse")
+                     for i in ("hb30_tau098", "hb12_tau058", "control")]
+    # the estimate is the measured cost ratio: medium's control 8 x coarse's (dp^-3)
+    assert runs["results/medium/runs/control"] == pytest.approx(
+        8 * runs["results/coarse/runs/control"])
+    # the calibration, too, runs before downstream jobs
+    r = snakemake(tmp_path, "-n", "--cores", "2", "results/medium/calibration/calibration.json")
+    assert r.returncode == 0, r.stderr + r.stdout
+    assert _priorities(r.stdout, "calibrate")["results/medium/calibration"] == max(
+        dambreaks.values())
+
+
 def test_resolution_auto_resolves_every_bed(tmp_path):
     # auto: each row at the coarsest preset with >= 3 particles across its bed (3 mm at
     # fine, 6 mm at medium, 12 mm at coarse), one dam break and one control per preset

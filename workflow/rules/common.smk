@@ -159,6 +159,25 @@ except Exception:  # no --cores given (e.g. --report): threads do not matter the
     _CORES = 1
 DOWNSTREAM_THREADS = max(1, _CORES // max(1, min(len(RUNS), _CORES)))
 
+# The order jobs start in on one machine (Snakemake's `priority`; on SLURM only the
+# order of submission). Every dam break and calibration (two threads) runs before any
+# downstream job, then the downstream jobs longest first, so that the one-thread jobs
+# fill both cores to the end: otherwise a preset's dam break waits for two free cores
+# while a single bed runs on one (27 of the 74 min of the three-preset convergence
+# target, 2026-12-25). Far above any downstream job's (their sum on the cores decides
+# when a dam break competes with them).
+SIMULATION_PRIORITY = 1_000_000
+
+
+def downstream_cost(wildcards):
+    """A downstream job's priority: its estimated cost in coarse controls,
+    (4 mm / dp)^3 (1 + h_b / 60 mm). Measured 2026-12-25 on one thread (the Antuono
+    convergence run): the control 19 / 161 / 1289 s at dp 8 / 4 / 2 mm (0.12 / 1 / 8.0 x
+    coarse, as dp^-3), the 12 and 30 mm beds 1.06-1.18 and 1.21-1.65 x their control."""
+    dp_mm = 1000.0 * float(preset(wildcards.res)["numerics"]["dp"])
+    h_b_mm = float(RUN_ROWS[wildcards.run_id]["h_b_mm"])
+    return (4.0 / dp_mm) ** 3 * (1.0 + h_b_mm / 60.0)
+
 wildcard_constraints:
     run_id=r"[A-Za-z0-9_-]+",
     res=r"[a-z]+",

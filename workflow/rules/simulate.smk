@@ -21,6 +21,7 @@ rule dambreak:
     params:
         run=_dambreak_params,
     threads: 2
+    priority: SIMULATION_PRIORITY
     resources:
         gpu=gpus,
     log:
@@ -40,6 +41,7 @@ rule downstream:
     params:
         run=downstream_run,
     threads: DOWNSTREAM_THREADS
+    priority: downstream_cost
     resources:
         gpu=gpus,
     log:
@@ -65,6 +67,7 @@ rule calibrate:
         numerics=NUMERICS,
         observations=repo_path("config/observations.tsv"),
     threads: 2
+    priority: SIMULATION_PRIORITY
     resources:
         gpu=gpus,
     log:
