@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .io import code_version, same_solver, write_json
+from .io import code_version, finished_run, write_json
 from .scenes.flume import snap_to_lattice
 
 log = logging.getLogger("sph")
@@ -117,20 +117,6 @@ def gate_for_arrival(t: np.ndarray, travel: np.ndarray, t_target: float, x_targe
     return round(snap_to_lattice(x_target - d, dp), 12), d, speed
 
 
-def _finished(folder: Path, config: dict) -> dict | None:
-    """The record of a completed run of ``config`` by this solver (`sph.io.same_solver`)
-    in ``folder``, or None."""
-    try:
-        rec = json.loads((folder / "run.json").read_text())
-    except (OSError, ValueError):
-        return None
-    same = rec.get("config") == json.loads(json.dumps(config))
-    if (rec.get("status") == "completed" and same and (folder / "frames.nc").exists()
-            and same_solver(rec)):
-        return rec
-    return None
-
-
 def calibrate(config: dict, outdir: str | Path, observations: str | Path,
               threads: int | None = None, verify: bool = True,
               progress: str = "none", resume: bool = False) -> dict:
@@ -145,7 +131,7 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
     from .simulation import run_simulation
 
     def run(cfg: dict, folder: Path) -> dict:
-        done = _finished(folder, cfg) if resume else None
+        done = finished_run(folder, cfg) if resume else None
         if done is not None:
             log.info("calibration: reusing the completed run in %s", folder)
             return done
@@ -187,7 +173,11 @@ def calibrate(config: dict, outdir: str | Path, observations: str | Path,
     if verify:
         check = copy.deepcopy(config)
         check["scene"]["x_gate"] = x_gate
-        check["time"].update(stop_at_front_x=x_target, t_end=t_target + 2.0)
+        # the run file's own t_end where it is long enough: the verification is then
+        # the dam break of that run file, which the workflow's dambreak job adopts
+        # instead of running it again (workflow/scripts/simulate.py)
+        check["time"].update(stop_at_front_x=x_target, t_end=max(
+            float(check["time"].get("t_end", 0.0)), t_target + 2.0))
         vrec = run(check, outdir / "verify")
         if vrec["status"] != "completed":
             raise CalibrationRunFailed("the verification run failed: "

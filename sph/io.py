@@ -154,6 +154,40 @@ def write_json(path: str | Path, record: dict) -> None:
         tmp.write_text(json.dumps(record, indent=2, sort_keys=True, default=float) + "\n")
 
 
+def finished_run(folder: str | Path, config: dict) -> dict | None:
+    """The record of a completed run of ``config`` (a resolved run file) by this solver
+    (`same_solver`) in ``folder``, or None: its numbers are the ones a new run would give."""
+    folder = Path(folder)
+    try:
+        rec = json.loads((folder / "run.json").read_text())
+    except (OSError, ValueError):
+        return None
+    same = rec.get("config") == json.loads(json.dumps(config))
+    if (rec.get("status") == "completed" and same and (folder / "frames.nc").exists()
+            and (folder / "state.nc").exists() and same_solver(rec)):
+        return rec
+    return None
+
+
+def adopt_run(src: str | Path, dst: str | Path, rec: dict) -> dict:
+    """Make the completed run in ``src`` (its record ``rec``, from `finished_run`) the
+    run of ``dst`` as well: ``state.nc`` and ``frames.nc`` hard-linked (copied across
+    file systems), each under a temporary name and renamed, then ``run.json`` with
+    ``adopted_from``; returns that record. A rewrite of ``src`` later replaces its own
+    names and leaves ``dst``'s files as they are."""
+    src, dst = Path(src), Path(dst)
+    dst.mkdir(parents=True, exist_ok=True)
+    for name in ("state.nc", "frames.nc"):
+        with atomic_path(dst / name) as tmp:
+            try:
+                os.link(src / name, tmp)
+            except OSError:
+                shutil.copy2(src / name, tmp)
+    rec = {**rec, "adopted_from": str(src)}
+    write_json(dst / "run.json", rec)
+    return rec
+
+
 def stress_norm(txx, txz, tzz):
     return np.sqrt(0.5 * (txx * txx + tzz * tzz) + txz * txz)
 

@@ -73,14 +73,14 @@ def test_gate_from_a_known_front_path():
     assert gate == -1.128
 
 
-def _dambreak(tmp_path, x_gate):
+def _dambreak(tmp_path, x_gate, stop=-0.083):
     f = tmp_path / f"db{x_gate}.yaml"
     f.write_text(f"preset: {REPO / 'config/presets/smoke.yaml'}\n"
                  f"scene: {{type: flume, x_gate: {x_gate}, bed_depth: 0.0}}\n"
                  "phases:\n  - {name: surge, rho0: 1000.0, tau_y: 58.0, k: 35.0, n: 0.33, "
                  "mu_reg: 10000.0}\n"
                  "gravity: {g: 9.81, slope_deg: 20.0}\n"
-                 "time: {t_end: 5.0, output_interval: 0.05, stop_at_front_x: -0.083}\n")
+                 f"time: {{t_end: 5.0, output_interval: 0.05, stop_at_front_x: {stop}}}\n")
     return f
 
 
@@ -96,6 +96,23 @@ def test_calibrate_end_to_end_on_the_smoke_flume(tmp_path, capsys):
     assert "verified" in capsys.readouterr().out
     assert a["verified_within_tolerance"] and abs(a["verified_arrival_s"] - 0.4) < 0.02
     assert a["x_gate"] < a["x_gate_trial"]          # the front was early: move the gate up
+    # the verification is the dam break of the run file with the calibrated gate and the
+    # observation's stop (its own t_end kept), so a dam-break job of that run file adopts
+    # it instead of running it again (workflow/scripts/simulate.py); any other run file
+    # (another stop, another gate) does not
+    from sph.config import load
+    from sph.io import adopt_run, finished_run
+    verify = tmp_path / "a" / "verify"
+    same = load(_dambreak(tmp_path, a["x_gate"], stop=-0.9))
+    rec = finished_run(verify, same)
+    assert rec is not None and rec["event_time"] == a["verified_arrival_s"]
+    assert finished_run(verify, load(_dambreak(tmp_path, a["x_gate"]))) is None
+    assert finished_run(verify, load(_dambreak(tmp_path, a["x_gate_trial"], stop=-0.9))) is None
+    adopted = adopt_run(verify, tmp_path / "db", rec)
+    assert adopted["adopted_from"] == str(verify)
+    for f in ("frames.nc", "state.nc"):       # linked, not copied
+        assert (tmp_path / "db" / f).stat().st_ino == (verify / f).stat().st_ino
+    assert finished_run(tmp_path / "db", same)["config"] == rec["config"]
     # the same calibration from a gate 0.16 m further downstream: the travel from the
     # gate is the same, so the calibrated gate is too (within one lattice step)
     # (and recorded as the preset's row of a calibration table, which keeps other rows)

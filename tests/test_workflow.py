@@ -150,6 +150,27 @@ def test_bed_changes_and_new_rows_reuse_the_dam_break(smoke):
     assert counts["diagnostics"] == 3 and counts["campaign"] == 1
 
 
+def test_the_dam_break_adopts_its_calibrations_verification_run(smoke, tmp_path):
+    # rule calibrate's verification run is the dam break of the run file with the
+    # calibrated gate: the dambreak job of that run file takes it (linked) instead of
+    # running it again; here the smoke campaign's own dam break stands in for it
+    import shutil
+    (db,) = (smoke / "results" / "smoke").glob("dambreak-*")
+    verify = tmp_path / "results" / "smoke" / "calibration" / "verify"
+    verify.mkdir(parents=True)
+    for f in ("run.json", "state.nc", "frames.nc"):
+        shutil.copy2(db / f, verify / f)
+    r = snakemake(tmp_path, "--cores", "2", f"results/smoke/{db.name}/state.nc",
+                  extra_config=SMOKE)
+    assert r.returncode == 0, r.stderr[-3000:]
+    out = tmp_path / "results" / "smoke" / db.name
+    rec = json.loads((out / "run.json").read_text())
+    assert rec["adopted_from"] == "results/smoke/calibration/verify"
+    assert rec["status"] == "completed"
+    assert (out / "frames.nc").stat().st_ino == (verify / "frames.nc").stat().st_ino
+    assert "adopted" in (tmp_path / "results" / "logs" / "smoke" / f"{db.name}.log").read_text()
+
+
 def test_failed_run_is_kept_in_the_table(smoke, tmp_path):
     # a run whose time step collapses (dt_min above any step) is recorded as failed and
     # listed with its guard; the campaign completes

@@ -20,6 +20,9 @@ rule dambreak:
         runfile="results/{res}/dambreak-{key}/run.yaml",
     params:
         run=_dambreak_params,
+        # the calibration's verification run (rule calibrate) is this dam break when its
+        # run file is this one: adopted, not run again (workflow/scripts/simulate.py)
+        adopt="results/{res}/calibration/verify",
     threads: 2
     priority: SIMULATION_PRIORITY
     resources:
