@@ -164,8 +164,9 @@ DOWNSTREAM_THREADS = max(1, _CORES // max(1, min(len(RUNS), _CORES)))
 # downstream job, then the downstream jobs longest first, so that the one-thread jobs
 # fill both cores to the end: otherwise a preset's dam break waits for two free cores
 # while a single bed runs on one (27 of the 74 min of the three-preset convergence
-# target, 2026-12-25). Far above any downstream job's (their sum on the cores decides
-# when a dam break competes with them).
+# target, 2026-12-25; 53.6 min in this order, the cores 95 % busy against 77 %).
+# SIMULATION_PRIORITY is far above any downstream job's: their sum over the cores is
+# what a dam break competes with.
 SIMULATION_PRIORITY = 1_000_000
 
 
