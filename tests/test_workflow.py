@@ -273,16 +273,6 @@ def _table(tmp_path, presets=("coarse", "medium", "fine")):
     return str(f)
 
 
-def _folders(out: str, rule: str) -> list[str]:
-    """The output folders of a dry run's jobs of ``rule``."""
-    folders = []
-    for b in out.split("\nrule ")[1:]:
-        if b.split(":")[0] == rule:
-            line = next(ln for ln in b.splitlines() if ln.strip().startswith("output:"))
-            folders.append(line.split("output:")[1].split(",")[0].strip().rsplit("/", 1)[0])
-    return sorted(folders)
-
-
 def _priorities(out: str, rule: str) -> dict[str, float]:
     """The priority of each of a dry run's jobs of ``rule``, by output folder."""
     found = {}
@@ -294,6 +284,11 @@ def _priorities(out: str, rule: str) -> dict[str, float]:
             found[out_line.split("output:")[1].split(",")[0].strip().rsplit("/", 1)[0]] = (
                 float(pri[0].split(":")[1]) if pri else 0.0)
     return found
+
+
+def _folders(out: str, rule: str) -> list[str]:
+    """The output folders of a dry run's jobs of ``rule``."""
+    return sorted(_priorities(out, rule))
 
 
 def test_dam_breaks_start_first_then_the_longest_downstream_jobs(tmp_path):
